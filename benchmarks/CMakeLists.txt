@@ -1,0 +1,28 @@
+# liekit benchmarks (Google Benchmark). Benchmarks never assert; the CTest
+# entries here only prove that each program starts and runs.
+
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "liekit: benchmarks skipped (Google Benchmark not found)")
+  return()
+endif()
+
+option(LIEKIT_BENCH_NATIVE "Build the benchmarks with -O3 -march=native" ON)
+
+# liekit_add_benchmark(<name> [LIBRARIES <lib>...]) -- benchmarks/<name>.cpp
+function(liekit_add_benchmark name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LIBRARIES")
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE liekit::liekit benchmark::benchmark ${arg_LIBRARIES})
+  liekit_target_defaults(${name})
+  if(LIEKIT_BENCH_NATIVE AND NOT MSVC)
+    target_compile_options(${name} PRIVATE -O3 -march=native)
+  endif()
+endfunction()
+
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_core.cpp")
+  liekit_add_benchmark(bench_core)
+  add_test(NAME bench_core_smoke
+    COMMAND bench_core --benchmark_min_time=0.001 --benchmark_filter=SO3)
+  set_tests_properties(bench_core_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

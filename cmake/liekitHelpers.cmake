@@ -1,0 +1,47 @@
+# Helpers for liekit's own targets (tests, benchmarks, examples).
+# Nothing here is applied to the liekit / liekit::* library targets: users of
+# the library choose their own flags.
+
+include_guard(GLOBAL)
+
+# liekit_target_defaults(<target>)
+#   Warnings (always), -Werror (LIEKIT_WERROR), ASan + UBSan (LIEKIT_SANITIZE)
+#   and coverage instrumentation (LIEKIT_COVERAGE), all PRIVATE to <target>.
+function(liekit_target_defaults target)
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "liekit_target_defaults: '${target}' is not a target")
+  endif()
+
+  # Plain -std=c++20 rather than gnu++20, so GNU extensions do not slip in.
+  set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
+
+  if(MSVC)
+    target_compile_options(${target} PRIVATE /W4 /permissive- /bigobj)
+    if(LIEKIT_WERROR)
+      target_compile_options(${target} PRIVATE /WX)
+    endif()
+    if(LIEKIT_SANITIZE)
+      target_compile_options(${target} PRIVATE /fsanitize=address)
+    endif()
+    if(LIEKIT_COVERAGE)
+      message(WARNING "LIEKIT_COVERAGE is only implemented for GCC and Clang")
+    endif()
+    return()
+  endif()
+
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(LIEKIT_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+
+  if(LIEKIT_SANITIZE)
+    set(_san -fsanitize=address,undefined -fno-sanitize-recover=all)
+    target_compile_options(${target} PRIVATE ${_san} -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE ${_san})
+  endif()
+
+  if(LIEKIT_COVERAGE)
+    target_compile_options(${target} PRIVATE --coverage)
+    target_link_options(${target} PRIVATE --coverage)
+  endif()
+endfunction()

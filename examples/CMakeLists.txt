@@ -1,0 +1,19 @@
+# liekit examples: small programs a user copies from. Listed explicitly; each
+# is skipped until its source exists. Every example is also a CTest test
+# (example_<name>) that must exit 0.
+
+# liekit_add_example(<name> [LIBRARIES <lib>...]) -- examples/<name>.cpp
+function(liekit_add_example name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LIBRARIES")
+  if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp")
+    return()
+  endif()
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE liekit::liekit ${arg_LIBRARIES})
+  liekit_target_defaults(${name})
+  add_test(NAME example_${name} COMMAND ${name})
+  set_tests_properties(example_${name} PROPERTIES LABELS example TIMEOUT 300)
+endfunction()
+
+liekit_add_example(tour)
+# Later: examples that need a component go inside if(TARGET liekit::<component>).

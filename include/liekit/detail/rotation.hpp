@@ -1,0 +1,96 @@
+// Rotation formulas shared by SO3, S3 and SE3 (reference notes chapter 11).  With
+// W = hat(w), theta = |w| and the coefficients a, b, c, d of RotationCoeffs:
+//   exp(w)       = I + a W + b W^2                 (Rodrigues, 11.9)
+//   dr_exp(w)    = I - b W + c W^2                 (11.20)
+//   dl_exp(w)    = I + b W + c W^2  = V of SE3
+//   dr_expinv(w) = I + W/2 + d W^2,  d = (1 - (theta/2) cot(theta/2)) / theta^2   (11.21)
+// W^2 = w w^T - theta^2 I is used instead of a matrix product.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "numerics.hpp"
+
+namespace liekit::detail {
+
+template <class S>
+using Vector3 = Eigen::Matrix<S, 3, 1>;
+template <class S>
+using Matrix3 = Eigen::Matrix<S, 3, 3>;
+
+// hat(w) for w in R^3: the skew matrix with hat(w) v = w x v.
+template <class Derived>
+Matrix3<typename Derived::Scalar> skew(const Eigen::MatrixBase<Derived>& w) {
+  using S = typename Derived::Scalar;
+  Matrix3<S> W;
+  W << S(0), -w(2), w(1),  //
+      w(2), S(0), -w(0),   //
+      -w(1), w(0), S(0);
+  return W;
+}
+
+// alpha I + beta hat(w) + gamma hat(w)^2, the shape of every rotation formula above.
+template <class S>
+Matrix3<S> rotation_series(const Vector3<S>& w, const S& theta2, const S& alpha, const S& beta,
+                           const S& gamma) {
+  Matrix3<S> M = gamma * (w * w.transpose());
+  M.diagonal().array() += alpha - gamma * theta2;
+  M(0, 1) -= beta * w(2);
+  M(0, 2) += beta * w(1);
+  M(1, 0) += beta * w(2);
+  M(1, 2) -= beta * w(0);
+  M(2, 0) -= beta * w(1);
+  M(2, 1) += beta * w(0);
+  return M;
+}
+
+template <class S>
+Matrix3<S> rotation_exp(const Vector3<S>& w, const RotationCoeffs<S>& k) {
+  return rotation_series(w, k.t, S(1), k.a, k.b);
+}
+template <class S>
+Matrix3<S> rotation_dr_exp(const Vector3<S>& w, const RotationCoeffs<S>& k) {
+  return rotation_series(w, k.t, S(1), S(-k.b), k.c);
+}
+template <class S>
+Matrix3<S> rotation_dr_expinv(const Vector3<S>& w, const RotationCoeffs<S>& k) {
+  return rotation_series(w, k.t, S(1), S(0.5), k.cotc());
+}
+
+// The rotation vector of a rotation matrix, accurate over [0, pi] (reference notes 11.11,
+// made robust): the angle from atan2(|s|, c) with s = vee(R - R^T)/2 = sin(theta) n and
+// c = (tr R - 1)/2; the axis from s while theta < pi/2, and from the symmetric part
+// (R + R^T)/2 - c I = (1 - c) n n^T beyond, where s has lost its relative precision.
+template <class S>
+Vector3<S> rotation_log(const Matrix3<S>& R) {
+  using std::atan2;
+  using std::sqrt;
+  const Vector3<S> s(S(0.5) * (R(2, 1) - R(1, 2)), S(0.5) * (R(0, 2) - R(2, 0)),
+                     S(0.5) * (R(1, 0) - R(0, 1)));
+  const S c = S(0.5) * (R.trace() - S(1));
+  const S s2 = s.squaredNorm();
+  if (c > S(0)) {
+    // theta / sin(theta) = asin(|s|)/|s|, smooth at the identity
+    if (s2 < S(kInverseTrigLimit<S>)) return horner(s2, kAsinc) * s;
+    const S sn = sqrt(s2);
+    return (atan2(sn, c) / sn) * s;
+  }
+  const S theta = atan2(sqrt(s2), c);
+  const S one_minus_c = S(1) - c;
+  Vector3<S> diag((R(0, 0) - c) / one_minus_c, (R(1, 1) - c) / one_minus_c,
+                  (R(2, 2) - c) / one_minus_c);  // n_i^2
+  int i = 0;
+  if (diag(1) > diag(i)) i = 1;
+  if (diag(2) > diag(i)) i = 2;
+  const int j = (i + 1) % 3;
+  const int l = (i + 2) % 3;
+  Vector3<S> n;
+  n(i) = sqrt(diag(i));
+  // off-diagonal symmetric entries are (1 - c) n_i n_j
+  n(j) = S(0.5) * (R(i, j) + R(j, i)) / (one_minus_c * n(i));
+  n(l) = S(0.5) * (R(i, l) + R(l, i)) / (one_minus_c * n(i));
+  if (n.dot(s) < S(0)) n = -n;
+  return theta * n;
+}
+
+}  // namespace liekit::detail

@@ -1,0 +1,12 @@
+// One include for every core group of liekit.
+#pragma once
+
+#include "bundle.hpp"
+#include "lie_group_base.hpp"
+#include "rn.hpp"
+#include "s3.hpp"
+#include "se2.hpp"
+#include "se3.hpp"
+#include "so2.hpp"
+#include "so3.hpp"
+#include "u1.hpp"

@@ -1,0 +1,87 @@
+# liekit unit tests. Test sources are listed explicitly (no glob); each entry is
+# skipped until its file exists, so the list can be written ahead of the code.
+
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Reference data shared between the project's repos (NIST problems, pose
+# graphs, ...). Tests that need it skip themselves when the folder is absent.
+set(LIEKIT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Folder with the shared test data (tests needing it skip when it is missing)")
+
+# liekit_add_test(<name> [GMOCK] [LIBRARIES <lib>...])
+#   Builds tests/<name>.cpp against liekit::liekit and GTest::gtest_main (and
+#   GTest::gmock with GMOCK), and registers each gtest case with CTest.
+function(liekit_add_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "GMOCK" "" "LIBRARIES")
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "liekit_add_test(${name}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE liekit::liekit GTest::gtest_main ${arg_LIBRARIES})
+  if(arg_GMOCK)
+    target_link_libraries(${name} PRIVATE GTest::gmock)
+  endif()
+  target_compile_definitions(${name} PRIVATE
+    LIEKIT_SHARED_DATA_DIR="${LIEKIT_SHARED_DATA_DIR}")
+  liekit_target_defaults(${name})
+
+  # PRE_TEST: the test list is read when ctest runs, not as a build step, so a
+  # test binary that fails to start (e.g. under a sanitizer) is reported as a
+  # failing test instead of breaking the build.
+  # Test names are "<file>.<Suite>.<Case>", so `ctest -R test_groups` selects a file.
+  gtest_discover_tests(${name}
+    TEST_PREFIX "${name}."
+    DISCOVERY_MODE PRE_TEST
+    DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS unit TIMEOUT 600)
+endfunction()
+
+# Add <name> if tests/<name>.cpp exists; extra arguments go to liekit_add_test.
+function(liekit_add_test_if_present name)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp")
+    liekit_add_test(${name} ${ARGN})
+  endif()
+endfunction()
+
+# --- core --------------------------------------------------------------------
+liekit_add_test_if_present(test_numerics)
+liekit_add_test_if_present(test_groups)
+liekit_add_test_if_present(test_jacobians)
+liekit_add_test_if_present(test_accuracy)
+liekit_add_test_if_present(test_conversions)
+liekit_add_test_if_present(test_map)
+liekit_add_test_if_present(test_bundle)
+
+# --- component ceres -----------------------------------------------------------
+if(TARGET liekit::ceres)
+  liekit_add_test_if_present(test_jet LIBRARIES liekit::ceres)
+elseif(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/test_jet.cpp")
+  message(STATUS "liekit: skipping test_jet (Ceres Solver 2.1 not found)")
+endif()
+
+# --- packaging: install, then build and run a downstream project ------------------
+# tests/downstream/run.cmake installs this source tree into a prefix under the
+# build dir (tests, benchmarks and examples off) and checks that find_package()
+# and its components behave. Generator and compiler are passed through.
+set(_liekit_expect_ceres OFF)
+if(TARGET liekit::ceres)
+  set(_liekit_expect_ceres ON)
+endif()
+add_test(NAME install_downstream
+  COMMAND "${CMAKE_COMMAND}"
+    "-DLIEKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_downstream"
+    "-DGENERATOR=${CMAKE_GENERATOR}"
+    "-DGENERATOR_PLATFORM=${CMAKE_GENERATOR_PLATFORM}"
+    "-DGENERATOR_TOOLSET=${CMAKE_GENERATOR_TOOLSET}"
+    "-DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
+    "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
+    "-DBUILD_TYPE=$<CONFIG>"
+    "-DEigen3_DIR=${Eigen3_DIR}"
+    "-DCeres_DIR=${Ceres_DIR}"
+    "-DEXPECT_CERES=${_liekit_expect_ceres}"
+    "-DWITH_CERES=${LIEKIT_WITH_CERES}"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake")
+set_tests_properties(install_downstream PROPERTIES LABELS install TIMEOUT 900)

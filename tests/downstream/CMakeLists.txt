@@ -1,0 +1,27 @@
+# A minimal project that uses an installed liekit the way a user would.
+# Driven by tests/downstream/run.cmake (CTest: install_downstream).
+cmake_minimum_required(VERSION 3.21)
+project(liekit_downstream LANGUAGES CXX)
+
+# Set by run.cmake to exercise components and version checks.
+set(LIEKIT_DOWNSTREAM_VERSION "0.1" CACHE STRING "liekit version to request")
+set(LIEKIT_DOWNSTREAM_COMPONENTS "" CACHE STRING "liekit components to require")
+
+if(LIEKIT_DOWNSTREAM_COMPONENTS)
+  find_package(liekit ${LIEKIT_DOWNSTREAM_VERSION} REQUIRED
+               COMPONENTS ${LIEKIT_DOWNSTREAM_COMPONENTS})
+else()
+  find_package(liekit ${LIEKIT_DOWNSTREAM_VERSION} REQUIRED)
+endif()
+message(STATUS "downstream: found liekit ${liekit_VERSION} in ${liekit_DIR}")
+
+add_executable(app main.cpp)
+target_link_libraries(app PRIVATE liekit::liekit)
+
+if("ceres" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
+  if(NOT TARGET liekit::ceres)
+    message(FATAL_ERROR "downstream: find_package(liekit COMPONENTS ceres) gave no liekit::ceres")
+  endif()
+  add_executable(app_ceres main.cpp)
+  target_link_libraries(app_ceres PRIVATE liekit::ceres)
+endif()

@@ -1,0 +1,517 @@
+// The reusable invariant kit of the liekit tests.
+//
+//  * numerical_jacobian: derivatives on manifolds by central differences in the tangent space,
+//    for functions group->group, group->vector, vector->group and vector->vector, with right
+//    (x (+) a = x exp(a)) or left (exp(a) x) perturbation of the input and difference of the
+//    output.
+//  * seeded samplers: random elements, tangent vectors with a prescribed rotation angle and
+//    the edge angles around every threshold of detail/numerics.hpp.
+//  * gtest type lists over the groups x {double, float}, grown as the group headers appear.
+//  * per-scalar tolerances, each with the reason for its size.
+//  * long-double references from the defining series of the reference notes: the matrix
+//    exponential, (5.31) dr_exp / dl_exp and (5.33) dr_expinv / dl_expinv (with B_0 = 1).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <tuple>
+#include <type_traits>
+#include <vector>
+
+#include "liekit/detail/numerics.hpp"
+#include "liekit/liekit.hpp"
+
+namespace liekit_test {
+
+inline constexpr long double kPiL = std::numbers::pi_v<long double>;
+inline constexpr double kPi = std::numbers::pi;
+
+// ---- type lists ------------------------------------------------------------------------------
+// Concat<std::tuple<A...>, std::tuple<B...>, ...>::type is ::testing::Types<A..., B..., ...>.
+template <class... Lists>
+struct Concat;
+template <class... A>
+struct Concat<std::tuple<A...>> {
+  using type = ::testing::Types<A...>;
+  using tuple = std::tuple<A...>;
+};
+template <class... A, class... B, class... Rest>
+struct Concat<std::tuple<A...>, std::tuple<B...>, Rest...>
+    : Concat<std::tuple<A..., B...>, Rest...> {};
+
+// Every group over double and float (Rn in two sizes, two mixed bundles).
+using AllGroups =
+    ::testing::Types<liekit::SO3d, liekit::SO3f, liekit::S3d, liekit::S3f, liekit::SE3d,
+                     liekit::SE3f, liekit::SE2d, liekit::SE2f, liekit::SO2d, liekit::SO2f,
+                     liekit::U1d, liekit::U1f, liekit::R3d, liekit::R1f,
+                     liekit::Bundle<liekit::SE3d, liekit::R3d>,
+                     liekit::Bundle<liekit::S3f, liekit::SO2f, liekit::R2f>>;
+
+// The groups of the accuracy goal, in double (float is derived from each by cast).
+using AccuracyGroups =
+    ::testing::Types<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d, liekit::SO2d,
+                     liekit::U1d>;
+
+// ---- what the kit needs to know about a group -------------------------------------------
+// rot_offset / rot_dim locate the rotation angle in the tangent (translation first for SE2
+// and SE3; none for Rn); max_angle is the radius of the principal ball of log (2 pi for the
+// double cover S3); abelian groups have ad = 0.
+template <class Kernel>
+struct KernelSpec;
+template <class S>
+struct KernelSpec<liekit::SO3Kernel<S>> {
+  static constexpr int rot_offset = 0, rot_dim = 3;
+  static constexpr double max_angle = kPi;
+  static constexpr bool abelian = false;
+};
+template <class S>
+struct KernelSpec<liekit::S3Kernel<S>> : KernelSpec<liekit::SO3Kernel<S>> {
+  static constexpr double max_angle = 2 * kPi;
+};
+template <class S>
+struct KernelSpec<liekit::SE3Kernel<S>> : KernelSpec<liekit::SO3Kernel<S>> {
+  static constexpr int rot_offset = 3;
+};
+template <class S>
+struct KernelSpec<liekit::U1Kernel<S>> {
+  static constexpr int rot_offset = 0, rot_dim = 1;
+  static constexpr double max_angle = kPi;
+  static constexpr bool abelian = true;
+};
+template <class S>
+struct KernelSpec<liekit::SO2Kernel<S>> : KernelSpec<liekit::U1Kernel<S>> {};
+template <class S>
+struct KernelSpec<liekit::SE2Kernel<S>> : KernelSpec<liekit::U1Kernel<S>> {
+  static constexpr int rot_offset = 2;
+  static constexpr bool abelian = false;
+};
+template <class S, int N>
+struct KernelSpec<liekit::RnKernel<S, N>> {
+  static constexpr int rot_offset = 0, rot_dim = 0;
+  static constexpr double max_angle = kPi;  // only the norm of the sampled tangents
+  static constexpr bool abelian = true;
+};
+template <class... Parts>
+struct KernelSpec<liekit::BundleKernel<Parts...>> {
+  static constexpr int rot_offset = -1, rot_dim = -1;  // per part
+  static constexpr double max_angle = std::min({KernelSpec<typename Parts::Kernel>::max_angle...});
+  static constexpr bool abelian = (KernelSpec<typename Parts::Kernel>::abelian && ...);
+};
+template <class G>
+using Spec = KernelSpec<typename G::Kernel>;
+
+template <class G>
+constexpr bool is_bundle = Spec<G>::rot_dim < 0;
+
+template <class G>
+using ScalarOf = typename G::Scalar;
+template <class G>
+using TangentOf = typename G::Tangent;
+
+// ---- tolerances --------------------------------------------------------------------------
+// All are relative: ||got - ref|| <= tol * max(1, ||ref||) for matrices and tangents (the
+// floor 1 because Jacobians and tangents of unit-size arguments are O(1)), unless a test
+// says otherwise.
+template <class S>
+struct Tol {
+  static constexpr bool kDouble = !std::is_same_v<S, float>;
+  static constexpr S eps = std::numeric_limits<S>::epsilon();
+  // A chain of a few well-conditioned operations (compose, inverse, exp, log): a handful of
+  // roundings each of ~eps; 1e-12 in double (~5000 eps) / 2e-5 in float (~170 eps) leaves
+  // room for the ~1/sin(theta) conditioning of the log axis near pi and for 10^4 samples.
+  static constexpr S identity = kDouble ? S(1e-12) : S(2e-5);
+  // Comparison against numerical_jacobian: the Richardson-extrapolated central difference
+  // has error ~ h^4 f^(5) + eps f / h with h = eps^(1/5), i.e. ~eps^(4/5) times the size of
+  // the derivatives (3e-13 double, 3e-6 float); the derivatives of log and dr_expinv grow
+  // towards pi, so a factor ~300 is allowed.
+  static constexpr S fd = kDouble ? S(1e-10) : S(1e-3);
+  // Comparison with Eigen's Pade matrix exponential (MatrixFunctions), itself accurate to a
+  // few eps times the norm of the argument (<= ~5 here).
+  static constexpr S matrix_exp = kDouble ? S(1e-13) : S(1e-5);
+};
+
+template <class A, class B>
+double rel_err(const Eigen::MatrixBase<A>& got, const Eigen::MatrixBase<B>& ref) {
+  using R = long double;
+  const auto g = got.template cast<R>().eval();
+  const auto r = ref.template cast<R>().eval();
+  return static_cast<double>((g - r).norm() / std::max<R>(R(1), r.norm()));
+}
+
+// Strict relative error, no floor: ||got - ref|| / ||ref|| (||ref|| = 0 gives ||got||).
+template <class A, class B>
+double strict_rel_err(const Eigen::MatrixBase<A>& got, const Eigen::MatrixBase<B>& ref) {
+  using R = long double;
+  const auto g = got.template cast<R>().eval();
+  const auto r = ref.template cast<R>().eval();
+  const R n = r.norm();
+  return static_cast<double>(n > R(0) ? (g - r).norm() / n : g.norm());
+}
+
+// gtest assertion: rel_err(got, ref) <= tol, printing both on failure.
+template <class A, class B>
+::testing::AssertionResult MatrixNear(const Eigen::MatrixBase<A>& got,
+                                      const Eigen::MatrixBase<B>& ref, double tol) {
+  const double e = rel_err(got, ref);
+  if (e <= tol) return ::testing::AssertionSuccess();
+  Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ";\n", "[", "]");
+  return ::testing::AssertionFailure() << "relative error " << e << " > " << tol << "\n got:\n"
+                                       << got.format(fmt) << "\n ref:\n"
+                                       << ref.format(fmt);
+}
+
+// Two group elements agree when their right difference is small: |y (-) x| <= tol.  For the
+// double cover S3 this distinguishes q from -q, which is intended (they are different
+// elements).
+template <class X, class Y>
+::testing::AssertionResult GroupNear(const liekit::LieGroupBase<X>& x,
+                                     const liekit::LieGroupBase<Y>& y, double tol) {
+  const auto d = x.rminus(y);
+  const double e = static_cast<double>(d.norm());
+  if (e <= tol) return ::testing::AssertionSuccess();
+  Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ", ", "", "", "(", ")");
+  return ::testing::AssertionFailure() << "|x (-) y| = " << e << " > " << tol
+                                       << "\n x = " << x.coeffs().transpose().format(fmt)
+                                       << "\n y = " << y.coeffs().transpose().format(fmt);
+}
+
+// ---- numerical derivatives on manifolds ------------------------------------------------
+enum class Side { kRight, kLeft };
+
+template <class T>
+concept Group = liekit::LieGroupType<T>;
+
+template <class T>
+struct Plain {
+  using type = std::remove_cvref_t<T>;
+};
+template <Group T>
+struct Plain<T> {
+  using type = typename std::remove_cvref_t<T>::Group;
+};
+template <class T>
+  requires(!Group<T> && requires { typename std::remove_cvref_t<T>::PlainObject; })
+struct Plain<T> {
+  using type = typename std::remove_cvref_t<T>::PlainObject;
+};
+template <class T>
+using plain_t = typename Plain<T>::type;
+
+template <class T>
+constexpr int dim_of() {
+  if constexpr (Group<T>) {
+    return T::Dof;
+  } else {
+    return T::RowsAtCompileTime;
+  }
+}
+
+// x (+) d on the chosen side; for a vector, x + d.
+template <Side side, class X, class D>
+plain_t<X> perturb(const X& x, const D& d) {
+  if constexpr (Group<X>) {
+    if constexpr (side == Side::kRight) {
+      return x.rplus(d);
+    } else {
+      return x.lplus(d);
+    }
+  } else {
+    return (x + d).eval();
+  }
+}
+
+// y (-) y0 on the chosen side; for a vector, y - y0.
+template <Side side, class Y>
+auto difference(const Y& y, const Y& y0) {
+  if constexpr (Group<Y>) {
+    if constexpr (side == Side::kRight) {
+      return y.rminus(y0);
+    } else {
+      return y.lminus(y0);
+    }
+  } else {
+    return (y - y0).eval();
+  }
+}
+
+// The step of the numerical derivative for scalar S.  The plain central difference
+// (f(x + h) - f(x - h)) / 2h has error h^2 f'''/6 + eps f / h, smallest at h ~ cbrt(eps)
+// (6e-6 double, 5e-3 float) where it is ~eps^(2/3) = 4e-11 / 2.4e-5: too coarse to check a
+// Jacobian to 1e-10.  We therefore use Richardson extrapolation of the central differences
+// at h and 2h, D = (4 D(h) - D(2h)) / 3, which cancels the h^2 term: error h^4 f^(5)/30 +
+// 1.5 eps f / h, smallest at h ~ eps^(1/5) (7e-4 double, 0.04 float), ~eps^(4/5).  The
+// inputs are tangent vectors and tangent-space perturbations of norm <= a few units, so
+// the absolute step is also a relative one (scaled by max(1, |x|) for vector inputs).
+template <class S>
+S fd_step() {
+  using std::pow;
+  return S(pow(static_cast<double>(std::numeric_limits<S>::epsilon()), 0.2));
+}
+
+// J = d/da [ f(x (+)in a) (-)out f(x) ] at a = 0 (reference notes 5.1 for right sides).
+// f may map groups or vectors to groups or vectors; the Jacobian has dim(f(x)) rows and
+// dim(x) columns.
+template <Side in = Side::kRight, Side out = Side::kRight, class F, class X>
+auto numerical_jacobian(F&& f, const X& x) {
+  using Xp = plain_t<X>;
+  using Y = plain_t<decltype(f(std::declval<const Xp&>()))>;
+  using S = typename Xp::Scalar;
+  constexpr int n = dim_of<Xp>();
+  constexpr int m = dim_of<Y>();
+  using Delta = Eigen::Matrix<S, n, 1>;
+  Eigen::Matrix<S, m, n> J;
+  const Xp x0(x);
+  const Y y0 = Y(f(x0));
+  S h = fd_step<S>();
+  if constexpr (!Group<Xp>) {
+    using std::max;
+    h *= max(S(1), x0.template lpNorm<Eigen::Infinity>());
+  }
+  auto central = [&](int i, const S& step) {
+    Delta d = Delta::Zero();
+    d(i) = step;
+    const Y yp = Y(f(perturb<in>(x0, d)));
+    const Y ym = Y(f(perturb<in>(x0, Delta(-d))));
+    return ((difference<out>(yp, y0) - difference<out>(ym, y0)) / (S(2) * step)).eval();
+  };
+  for (int i = 0; i < n; ++i) {
+    J.col(i) = (S(4) * central(i, h) - central(i, S(2) * h)) / S(3);
+  }
+  return J;
+}
+
+// ---- samplers ------------------------------------------------------------------------------
+inline constexpr std::uint64_t kSeed = 0x6c69656b69745453ULL;  // fixed: runs are repeatable
+
+inline std::mt19937_64 make_rng(std::uint64_t salt = 0) {
+  return std::mt19937_64(kSeed ^ (salt * 0x9e3779b97f4a7c15ULL));
+}
+
+// theta for which theta^2 = t (the thresholds of numerics.hpp are on theta^2).
+inline double angle_of(double t) { return std::sqrt(t); }
+
+// The edge angles in [0, pi) for scalar S: exact zero, tiny angles, both sides of every
+// threshold of detail/numerics.hpp (they are on theta^2: theta = sqrt(limit (1 -+ delta)),
+// delta large enough to survive the rounding of |a|^2 in S), pi/2 and angles just below pi.
+// kInverseTrigLimit is a threshold on sin^2(theta) in the SO3 log and on tan^2(theta/2) in
+// the S3 log, so both crossing angles are included too.  Every angle is rounded to S and
+// kept strictly below pi (float(pi) > pi).
+template <class S>
+std::vector<S> edge_angles() {
+  using liekit::detail::kCosc4Limit;
+  using liekit::detail::kCotcLimit;
+  using liekit::detail::kInverseTrigLimit;
+  using liekit::detail::kSe3Q3Limit;
+  using liekit::detail::kSinc3Limit;
+  using liekit::detail::kSmallAngle;
+  const double delta = std::is_same_v<S, float> ? 1e-5 : 1e-12;
+  std::vector<double> t_limits = {kSmallAngle<S>, kSinc3Limit<S>, kCosc4Limit<S>,
+                                  kSe3Q3Limit<S>, kCotcLimit<S>,  kInverseTrigLimit<S>};
+  std::vector<double> angles = {0.0,    1e-12, 1e-8,        1e-6,          1e-4,
+                                1e-3,   0.5,   kPi / 2,     kPi - 1e-6,    kPi - 1e-9};
+  for (double t : t_limits) {
+    angles.push_back(angle_of(t * (1 - delta)));
+    angles.push_back(angle_of(t * (1 + delta)));
+  }
+  const double L = kInverseTrigLimit<S>;
+  for (double f : {1 - delta, 1 + delta}) {
+    angles.push_back(std::asin(std::sqrt(L * f)));       // SO3: sin^2(theta) = L
+    angles.push_back(2 * std::atan(std::sqrt(L * f)));   // S3: tan^2(theta/2) = L
+  }
+  std::vector<S> out;
+  for (double a : angles) {
+    S s = static_cast<S>(a);
+    while (static_cast<long double>(s) >= kPiL) s = std::nextafter(s, S(0));
+    if (a > 0 && a < kPi && s <= S(0)) continue;
+    out.push_back(s);
+  }
+  return out;
+}
+
+template <class S, class Urbg>
+Eigen::Matrix<S, Eigen::Dynamic, 1> random_unit(Urbg& urbg, int n) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::VectorXd v(n);
+  do {
+    for (int i = 0; i < n; ++i) v(i) = g(urbg);
+  } while (v.norm() < 1e-3);
+  return (v / v.norm()).cast<S>();
+}
+
+// A tangent vector of G whose rotation block has norm theta along a random axis, with the
+// other (translation) components uniform in [-scale, scale].  For Rn (no rotation) the
+// whole vector has norm theta; for a Bundle every part gets the angle theta.
+template <class G, class Urbg>
+TangentOf<G> tangent_with_angle(Urbg& urbg, ScalarOf<G> theta, double scale = 1.0) {
+  using S = ScalarOf<G>;
+  using Sp = Spec<G>;
+  TangentOf<G> a;
+  if constexpr (is_bundle<G>) {
+    using K = typename G::Kernel;
+    K::for_each_part([&](auto i) {
+      using P = typename K::template Part<i>;
+      a.template segment<P::Dof>(K::dof_offset[i]) = tangent_with_angle<P>(urbg, theta, scale);
+    });
+  } else {
+    std::uniform_real_distribution<double> u(-scale, scale);
+    for (int i = 0; i < G::Dof; ++i) a(i) = S(u(urbg));
+    if constexpr (Sp::rot_dim > 0) {
+      a.template segment<Sp::rot_dim>(Sp::rot_offset) =
+          theta * random_unit<S>(urbg, Sp::rot_dim).template head<Sp::rot_dim>();
+    } else {
+      a = theta * random_unit<S>(urbg, G::Dof).template head<G::Dof>();
+    }
+  }
+  return a;
+}
+
+// A random tangent vector with rotation angle uniform in [0, max_angle).
+template <class G, class Urbg>
+TangentOf<G> random_tangent(Urbg& urbg, double max_angle = kPi, double scale = 1.0) {
+  std::uniform_real_distribution<double> u(0.0, max_angle);
+  return tangent_with_angle<G>(urbg, ScalarOf<G>(u(urbg)), scale);
+}
+
+// The rotation angle of a tangent vector (the norm for Rn, the largest part's for a Bundle).
+template <class G>
+ScalarOf<G> angle(const TangentOf<G>& a) {
+  using Sp = Spec<G>;
+  if constexpr (is_bundle<G>) {
+    using K = typename G::Kernel;
+    ScalarOf<G> m(0);
+    K::for_each_part([&](auto i) {
+      using P = typename K::template Part<i>;
+      using std::max;
+      m = max(m, angle<P>(a.template segment<P::Dof>(K::dof_offset[i])));
+    });
+    return m;
+  } else if constexpr (Sp::rot_dim > 0) {
+    return a.template segment<Sp::rot_dim>(Sp::rot_offset).norm();
+  } else {
+    return a.norm();
+  }
+}
+
+// The edge angles (each with `per_angle` random axes / translations) followed by `n_random`
+// tangents of uniform angle in [0, pi).
+template <class G>
+std::vector<TangentOf<G>> tangent_samples(int n_random, int per_angle = 2,
+                                          std::uint64_t salt = 1) {
+  auto urbg = make_rng(salt);
+  std::vector<TangentOf<G>> out;
+  for (auto theta : edge_angles<ScalarOf<G>>()) {
+    for (int k = 0; k < per_angle; ++k) out.push_back(tangent_with_angle<G>(urbg, theta));
+  }
+  for (int i = 0; i < n_random; ++i) out.push_back(random_tangent<G>(urbg));
+  return out;
+}
+
+template <class G>
+std::vector<typename G::Group> group_samples(int n, std::uint64_t salt = 2) {
+  auto urbg = make_rng(salt);
+  std::vector<typename G::Group> out;
+  out.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) out.push_back(G::Random(urbg));
+  return out;
+}
+
+// ---- long-double references from the defining series -----------------------------------
+template <int N>
+using MatL = Eigen::Matrix<long double, N, N>;
+
+// sum_k c(k) A^k, stopped once two consecutive terms are below 1e-24 of the sum (two, because
+// the Bernoulli series has zero odd terms) or after max_terms.
+template <int N, class Coefficient>
+MatL<N> matrix_series(const MatL<N>& A, Coefficient c, int max_terms = 400) {
+  MatL<N> sum = MatL<N>::Zero();
+  MatL<N> power = MatL<N>::Identity();
+  int small = 0;
+  for (int k = 0; k < max_terms; ++k) {
+    const MatL<N> term = c(k) * power;
+    sum += term;
+    if (k > 2 && term.norm() <= 1e-24L * sum.norm()) {
+      if (++small >= 2) break;
+    } else {
+      small = 0;
+    }
+    power = (power * A).eval();
+  }
+  return sum;
+}
+
+inline long double factorial_l(int n) {
+  long double f = 1;
+  for (int i = 2; i <= n; ++i) f *= i;
+  return f;
+}
+
+// zeta(s) for even s >= 2 by Euler-Maclaurin: sum_{k<K} k^-s + K^(1-s)/(s-1) + K^-s/2 +
+// s K^(-s-1)/12 - s(s+1)(s+2) K^(-s-3)/720 + s..(s+4) K^(-s-5)/30240; with K = 100 the next
+// term is below 1e-20 relative for s = 2 and smaller for larger s.
+inline long double zeta_l(int s) {
+  const long double K = 100;
+  long double z = 0;
+  for (int k = 99; k >= 1; --k) z += std::pow(static_cast<long double>(k), -s);
+  const long double sl = s;
+  z += std::pow(K, 1 - sl) / (sl - 1) + std::pow(K, -sl) / 2 + sl * std::pow(K, -sl - 1) / 12 -
+       sl * (sl + 1) * (sl + 2) * std::pow(K, -sl - 3) / 720 +
+       sl * (sl + 1) * (sl + 2) * (sl + 3) * (sl + 4) * std::pow(K, -sl - 5) / 30240;
+  return z;
+}
+
+// B_n / n!, the coefficients of t / (e^t - 1) (5.32, with B_0 = 1 and B_1 = -1/2), from
+// B_2n = (-1)^(n+1) 2 (2n)! zeta(2n) / (2 pi)^2n, independent of the table in numerics.hpp.
+inline long double bernoulli_over_factorial(int n) {
+  if (n == 0) return 1;
+  if (n == 1) return -0.5L;
+  if (n % 2 == 1) return 0;
+  const long double sign = (n / 2) % 2 == 1 ? 1 : -1;
+  return sign * 2 * zeta_l(n) / std::pow(2 * kPiL, static_cast<long double>(n));
+}
+
+template <int N>
+MatL<N> series_exp(const MatL<N>& A) {
+  return matrix_series<N>(A, [](int k) { return 1 / factorial_l(k); });
+}
+// (5.31): dr_exp = sum (-1)^k / (k+1)! ad^k,  dl_exp = sum 1 / (k+1)! ad^k
+template <int N>
+MatL<N> series_dr_exp(const MatL<N>& ad) {
+  return matrix_series<N>(ad, [](int k) { return (k % 2 ? -1 : 1) / factorial_l(k + 1); });
+}
+template <int N>
+MatL<N> series_dl_exp(const MatL<N>& ad) {
+  return matrix_series<N>(ad, [](int k) { return 1 / factorial_l(k + 1); });
+}
+// (5.33): dr_expinv = sum B_n (-1)^n / n! ad^n,  dl_expinv = sum B_n / n! ad^n  (theta < 2 pi)
+template <int N>
+MatL<N> series_dr_expinv(const MatL<N>& ad) {
+  return matrix_series<N>(
+      ad, [](int k) { return (k % 2 ? -1 : 1) * bernoulli_over_factorial(k); });
+}
+template <int N>
+MatL<N> series_dl_expinv(const MatL<N>& ad) {
+  return matrix_series<N>(ad, [](int k) { return bernoulli_over_factorial(k); });
+}
+
+// ad(a) and hat(a) in long double: the group rebound to long double (ad and hat are linear,
+// so the rebinding adds no rounding beyond the exact widening of a).
+template <class G>
+using LongDoubleGroup = liekit::LieGroup<typename G::Kernel::template Rebind<long double>>;
+
+template <class G>
+MatL<G::Dof> ad_l(const TangentOf<G>& a) {
+  return LongDoubleGroup<G>::ad(a.template cast<long double>());
+}
+template <class G>
+MatL<G::Dim> hat_l(const TangentOf<G>& a) {
+  return LongDoubleGroup<G>::hat(a.template cast<long double>());
+}
+
+}  // namespace liekit_test
