@@ -231,9 +231,13 @@ class BundleInterface : public LieGroupBase<Derived> {
     return Eigen::Map<const P>(this->data() + BK::rep_offset[I]);
   }
 
+  // From one element per part, in order (owning elements or Maps of the declared groups).
   template <class... Ps>
     requires(sizeof...(Ps) == BK::Count)
   static Group from_parts(const Ps&... parts) {
+    static_assert([]<std::size_t... I>(std::index_sequence<I...>) {
+      return (SameGroup<Ps, typename BK::template Part<I>> && ...);
+    }(std::make_index_sequence<BK::Count>{}), "each argument must be an element of the matching part");
     typename Base::Coeffs c;
     std::size_t i = 0;
     ((c.template segment<std::remove_cvref_t<Ps>::RepSize>(BK::rep_offset[i++]) = parts.coeffs()),

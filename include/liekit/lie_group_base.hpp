@@ -275,8 +275,8 @@ class LieGroupBase {
   }
 };
 
-// Converts a right Jacobian of y = f(x) into the left one, d^l f = Ad(f(x)) d^r f Ad(x)^-1
-// (5.7).  Pass nothing for an argument or result that is a plain vector.
+// Converts a right Jacobian of y = f(x) between groups into the left one,
+// d^l f = Ad(f(x)) d^r f Ad(x)^-1 (5.7).  The overload below is for f : group -> vector.
 template <class JacobianType, class Y, class X>
 auto left_jacobian(const JacobianType& J_right, const LieGroupBase<Y>& fx,
                    const LieGroupBase<X>& x) {

@@ -61,9 +61,7 @@ struct S3Kernel {
   static Coeffs exp(const Vec3& a, Mat3* J) {
     const auto k = detail::RotationCoeffs<S>::from_theta2(a.squaredNorm());
     if (J) *J = detail::rotation_dr_exp(a, k);
-    Coeffs q;
-    q << k.half_sin_over * a, k.half_cos;
-    return q;
+    return detail::quaternion_exp(a, k);
   }
   template <class X>
   static Vec3 log(const X& x, Mat3* J) {
@@ -170,26 +168,31 @@ class S3Interface : public LieGroupBase<Derived> {
     return Base::exp(aa.angle() * aa.axis());
   }
 
-  // The shortest rotation taking direction u to direction v (half-way-vector form of 11.34);
-  // for opposite vectors, the half turn about an axis orthogonal to u.
+  // The shortest rotation taking direction u to direction v: the half-way-vector form of
+  // (11.34), q = (u x h, u . h) with h = (u + v)/|u + v|.  When u and v are within 1e-4 of
+  // opposite, h is too inaccurate (its error is eps/|u + v|) and the rotation is built as the
+  // small rotation u -> -v followed by a half turn about an axis orthogonal to v: it maps u
+  // onto v to rounding, though near-opposite vectors have no well-conditioned shortest one.
   static Group from_two_vectors(const Vector3& u, const Vector3& v) {
-    using std::sqrt;
     detail::require(u.allFinite() && v.allFinite() && u.squaredNorm() > Scalar(0) &&
                         v.squaredNorm() > Scalar(0),
                     "S3::from_two_vectors", "the vectors must be finite and non-zero");
-    const Vector3 un = u.normalized();
-    const Vector3 h = un + v.normalized();
-    const Scalar eps = Eigen::NumTraits<detail::real_scalar_t<Scalar>>::epsilon();
+    const Vector3 un = u.normalized(), vn = v.normalized();
+    const Vector3 h = un + vn;
+    if (h.squaredNorm() > Scalar(1e-8)) return half_way(un, h.normalized());
+    Eigen::Index k;
+    vn.cwiseAbs().minCoeff(&k);  // the basis vector least aligned with v
+    const Vector3 n = vn.cross(Vector3::Unit(k)).normalized();
+    const Group half_turn = Group::from_coeffs_unchecked(typename Base::Coeffs(n(0), n(1), n(2), Scalar(0)));
+    return half_turn * half_way(un, (un - vn).normalized());
+  }
+
+ private:
+  // The rotation taking unit u to the reflection of u about unit h (2 x their angle).
+  static Group half_way(const Vector3& u, const Vector3& h) {
     typename Base::Coeffs c;
-    if (h.squaredNorm() > Scalar(eps * eps)) {
-      const Vector3 hn = h.normalized();
-      c << un.cross(hn), un.dot(hn);
-    } else {
-      // the basis vector least aligned with u gives a well-conditioned orthogonal axis
-      Eigen::Index k;
-      un.cwiseAbs().minCoeff(&k);
-      c << un.cross(Vector3::Unit(k)).normalized(), Scalar(0);
-    }
+    c.template head<3>() = u.cross(h);
+    c(3) = u.dot(h);
     return Group::from_coeffs_unchecked(c);
   }
 };

@@ -3,7 +3,7 @@
 //   storage   (x, y, re, im): translation t, then the unit complex number z of U1
 //   tangent   (vx, vy, w) = [v, w];  hat(v, w) = [w J  v; 0 0],  J = [0 -1; 1 0]
 //   with a = sin w / w, b = (1 - cos w)/w^2, c = (w - sin w)/w^3, alpha = (w/2) cot(w/2):
-//   exp(v, w) = (V v, exp_U1(w)),   V = a I + w b J                              (12.9)
+//   exp(v, w) = (V v, exp_U1(w)),   V = a I + w b J                     (12.21a, 12.6)
 //   log(t, z) = (V^-1 t, w),        V^-1 = alpha I - (w/2) J,  w = atan2(im, re)
 //   Ad(t, R)  = [R  -J t; 0 1]
 //   ad(v, w)  = [w J  -J v; 0 0]

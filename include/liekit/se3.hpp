@@ -5,11 +5,11 @@
 //             isApprox treats both signs as equal.
 //   tangent   [v, w] (translation, rotation);  hat(v, w) = [hat(w)  v; 0 0]
 //   with W = hat(w) and the rotation coefficients of detail/rotation.hpp:
-//   exp(v, w) = (V v, exp_S3(w)),  V = dl_exp_SO3(w) = I + b W + c W^2             (13.9)
+//   exp(v, w) = (V v, exp_S3(w)),  V = dl_exp_SO3(w) = I + b W + c W^2             (13.25a)
 //   log(t, q) = (V^-1 t, log_SO3(q)),  V^-1 = I - W/2 + d W^2
-//   Ad(t, R)  = [R  hat(t) R; 0 R],     ad(v, w) = [W  hat(v); 0 W]                  (13.11)
+//   Ad(t, R)  = [R  hat(t) R; 0 R],     ad(v, w) = [W  hat(v); 0 W]           (13.20, 13.3)
 //   act       p -> R p + t,  d/dx = [R  -R hat(p)],  d/dp = R
-//   dr_exp(v, w)    = [Jr  Q(-v, -w); 0 Jr],  Jr = dr_exp_SO3(w)                    (13.15)
+//   dr_exp(v, w)    = [Jr  Q(-v, -w); 0 Jr],  Jr = dr_exp_SO3(w)          (13.21a, 13.15)
 //   dr_expinv(v, w) = [Jr^-1  -Jr^-1 Q(-v, -w) Jr^-1; 0 Jr^-1]
 //   Q(v, w) = V/2 + c (W V + V W + W V W) + c2 (W^2 V + V W^2 - 3 W V W)
 //             + c3 (W V W^2 + W^2 V W),   with V = hat(v) here,
@@ -55,9 +55,12 @@ struct SE3Kernel {
   static Eigen::Map<const Quat> quat(const X& x) {
     return Eigen::Map<const Quat>(x.data() + 3);
   }
+  // Element by element: GCC 12 warns (-Warray-bounds) on Eigen's packet copy of a float
+  // Vector3 into a 7-vector.
   static Coeffs pack(const Vec3& t, const Eigen::Matrix<S, 4, 1>& q) {
     Coeffs c;
-    c << t, q;
+    for (int i = 0; i < 3; ++i) c(i) = t(i);
+    for (int i = 0; i < 4; ++i) c(3 + i) = q(i);
     return c;
   }
 
@@ -77,9 +80,7 @@ struct SE3Kernel {
     const Vec3 v = a.template head<3>(), w = a.template tail<3>();
     const Coeffs3 k = Coeffs3::from_theta2(w.squaredNorm());
     if (J) *J = dr_exp(v, w, k);
-    Eigen::Matrix<S, 4, 1> q;
-    q << k.half_sin_over * w, k.half_cos;
-    return pack(detail::rotation_series(w, k.t, S(1), k.b, k.c) * v, q);
+    return pack(detail::rotation_series(w, k.t, S(1), k.b, k.c) * v, detail::quaternion_exp(w, k));
   }
   template <class X>
   static Vec6 log(const X& x, Mat6* J) {

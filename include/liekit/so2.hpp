@@ -122,8 +122,10 @@ class SO2Interface : public LieGroupBase<Derived> {
     return project(M);
   }
   // Projecting twin: the nearest rotation (Frobenius norm) to a finite matrix; it is the
-  // rotation by atan2(M10 - M01, M00 + M11).
+  // rotation by atan2(M10 - M01, M00 + M11), and the identity when every rotation is equally
+  // near (M00 + M11 = M10 - M01 = 0, e.g. a reflection).
   static Group project(const Matrix2& M) {
+    if (M(0, 0) + M(1, 1) == Scalar(0) && M(1, 0) - M(0, 1) == Scalar(0)) return Group();
     typename Base::Coeffs c = SO2Kernel<Scalar>::pack(M);
     SO2Kernel<Scalar>::normalize(c);
     return Group::from_coeffs_unchecked(c);

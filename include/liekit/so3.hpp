@@ -2,13 +2,13 @@
 //
 //   storage   R, 3x3, column-major (9 scalars)
 //   tangent   w in R^3, hat(w) = [w]x,  theta = |w|
-//   exp(w)    = I + sin(theta)/theta W + (1 - cos theta)/theta^2 W^2        (11.9)
+//   exp(w)    = I + sin(theta)/theta W + (1 - cos theta)/theta^2 W^2        (11.16a)
 //   log(R)    = theta n, angle in [0, pi] from atan2, axis from the skew part below pi/2
 //               and from the symmetric part above (robust at and near pi)   (11.11)
 //   Ad(R)     = R,   ad(w) = hat(w)
 //   act       R . p = R p,  d/dR = -R hat(p),  d/dp = R
-//   dr_exp(w)    = I - (1 - cos theta)/theta^2 W + (theta - sin theta)/theta^3 W^2   (11.20)
-//   dr_expinv(w) = I + W/2 + (1 - (theta/2) cot(theta/2))/theta^2 W^2                 (11.21)
+//   dr_exp(w)    = I - (1 - cos theta)/theta^2 W + (theta - sin theta)/theta^3 W^2   (11.18a)
+//   dr_expinv(w) = I + W/2 + (1 - (theta/2) cot(theta/2))/theta^2 W^2                 (11.18c)
 // Conversions: from_s3 (2-to-1), to_s3 (the representative with w >= 0), from_matrix
 // (checked), project (nearest rotation), Eigen quaternion / angle-axis interop.
 #pragma once

@@ -10,7 +10,7 @@
 //  * coefficients whose closed form cancels ((x - sin x)/x^3, (x^2/2 + cos x - 1)/x^4, the
 //    cot form of dr_expinv, ...) lose about kappa * eps / t relative digits in closed form,
 //    so their polynomial runs up to t ~ 1..4 and carries as many terms as that needs
-//    (truncation below 1e-17 relative at the threshold).
+//    (truncation below 1e-16 relative at the threshold).
 //
 // Thresholds are per coefficient and per scalar type (float tolerates a wider polynomial
 // range for the same terms).  Jets use the thresholds of their underlying scalar.
@@ -86,15 +86,15 @@ S horner(const S& t, const std::array<double, N>& c) {
 // ---------------------------------------------------------------------------------------
 
 // sin(x/2) / x = 1/2 sum (-1)^k (t/4)^k / (2k+1)!
-inline constexpr auto kHalfSinOverX = series<6>(
+inline constexpr auto kHalfSinOverX = series<7>(
     [](int k) { return 0.5 * sign_of_power(k) / (factorial(2 * k + 1) * power(4.0, k)); });
 // cos(x/2) = sum (-1)^k (t/4)^k / (2k)!
 inline constexpr auto kHalfCos =
-    series<6>([](int k) { return sign_of_power(k) / (factorial(2 * k) * power(4.0, k)); });
+    series<7>([](int k) { return sign_of_power(k) / (factorial(2 * k) * power(4.0, k)); });
 // (x - sin x) / x^3 = sum (-1)^k t^k / (2k+3)!            (closed form cancels: 6 eps / t)
 inline constexpr auto kSinc3 =
     series<9>([](int k) { return sign_of_power(k) / factorial(2 * k + 3); });
-// (x^2/2 + cos x - 1) / x^4 = sum (-1)^k t^k / (2k+4)!    (closed form cancels: 24 eps / t)
+// (x^2/2 + cos x - 1) / x^4 = sum (-1)^k t^k / (2k+4)!    (closed form cancels: 12 eps / t)
 inline constexpr auto kCosc4 =
     series<10>([](int k) { return sign_of_power(k) / factorial(2 * k + 4); });
 // (2x - 3 sin x + x cos x) / (2 x^5), the fourth coefficient of the SE3 Q block (Barfoot
@@ -127,8 +127,8 @@ inline constexpr auto kAsinc = series<6>([](int k) {
 });
 
 // Thresholds on t = theta^2 below which each polynomial replaces its closed form.
-// Without cancellation: where the first dropped term of the half-angle series,
-// (t/4)^6 / 12!, falls below eps (t < 0.36 in double, t < 7 in float).
+// Without cancellation: where the first dropped term of the half-angle series (7 terms kept),
+// (t/4)^7 / 14!, is far below eps (1.5e-19 at t = 0.3; 4e-8 relative at t = 4 in float).
 template <class S>
 inline constexpr double kSmallAngle = per_type<S>(0.3, 4.0);
 // With cancellation: where the closed form is accurate to a few eps and the polynomial
@@ -199,10 +199,11 @@ struct RotationCoeffs {
   }
 };
 
-// (theta/2) cot(theta/2) for theta^2 = t, without its pole at theta = 0 (used by the SE2 log).
+// (theta/2) cot(theta/2) = cos(theta/2) / (2 sin(theta/2)/theta), without a pole at theta = 0
+// and accurate relative to its value up to theta = 2 pi (used by SE2).
 template <class S>
 S half_cot_half(const RotationCoeffs<S>& k) {
-  return S(1) - k.t * k.cotc();
+  return k.half_cos / (S(2) * k.half_sin_over);
 }
 
 // 2 atan2(n, w) / n, the scale from a quaternion's vector part (norm n, n^2 = n2) to its

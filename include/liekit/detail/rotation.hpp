@@ -1,9 +1,9 @@
 // Rotation formulas shared by SO3, S3 and SE3 (reference notes chapter 11).  With
-// W = hat(w), theta = |w| and the coefficients a, b, c, d of RotationCoeffs:
-//   exp(w)       = I + a W + b W^2                 (Rodrigues, 11.9)
-//   dr_exp(w)    = I - b W + c W^2                 (11.20)
+// W = hat(w), theta = |w| and the coefficients a, b, c, cotc() of RotationCoeffs:
+//   exp(w)       = I + a W + b W^2                 (Rodrigues, 11.16a)
+//   dr_exp(w)    = I - b W + c W^2                 (11.18a)
 //   dl_exp(w)    = I + b W + c W^2  = V of SE3
-//   dr_expinv(w) = I + W/2 + d W^2,  d = (1 - (theta/2) cot(theta/2)) / theta^2   (11.21)
+//   dr_expinv(w) = I + W/2 + d W^2,  d = (1 - (theta/2) cot(theta/2)) / theta^2   (11.18c)
 // W^2 = w w^T - theta^2 I is used instead of a matrix product.
 #pragma once
 
@@ -42,6 +42,13 @@ Matrix3<S> rotation_series(const Vector3<S>& w, const S& theta2, const S& alpha,
   M(2, 0) -= beta * w(1);
   M(2, 1) += beta * w(0);
   return M;
+}
+
+// exp on S3: (sin(theta/2) w/theta, cos(theta/2)) in (x, y, z, w) order (11.27).
+template <class S>
+Eigen::Matrix<S, 4, 1> quaternion_exp(const Vector3<S>& w, const RotationCoeffs<S>& k) {
+  return Eigen::Matrix<S, 4, 1>(k.half_sin_over * w(0), k.half_sin_over * w(1),
+                                k.half_sin_over * w(2), k.half_cos);
 }
 
 template <class S>
