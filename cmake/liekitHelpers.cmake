@@ -30,6 +30,13 @@ function(liekit_target_defaults target)
   endif()
 
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  # GCC 12 reports -Warray-bounds on Eigen's unaligned 4-float packet loads of fixed-size
+  # float 2- and 3-vectors (comma initializers, segment copies) after inlining at -O2/-O3:
+  # a false positive of that release, not an out-of-bounds access (ASan runs the same code).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+     AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-array-bounds)
+  endif()
   if(LIEKIT_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -48,7 +48,7 @@ TYPED_TEST(Groups, Axioms) {
 
 TYPED_TEST(Groups, IdentityIsExpOfZero) {
   using G = TypeParam;
-  EXPECT_TRUE(GroupNear(G::exp(G::Tangent::Zero()), G::Identity(), 0.0));
+  EXPECT_TRUE(SameCoeffs(G::exp(G::Tangent::Zero()), G::Identity()));
   EXPECT_TRUE(MatrixNear(G::Identity().log(), G::Tangent::Zero(), 0.0));
   EXPECT_TRUE(MatrixNear(G::Identity().matrix(), G::MatrixType::Identity(), 0.0));
   EXPECT_TRUE(MatrixNear(G::Identity().Ad(), G::Jacobian::Identity(), 0.0));
@@ -107,8 +107,7 @@ TYPED_TEST(Groups, AdjointIdentities) {
     const Tangent a = random_tangent<G>(urbg);
     EXPECT_TRUE(MatrixNear(x.inverse().Ad(), x.Ad().inverse(), this->tol)) << "(4.15a)";
     EXPECT_TRUE(MatrixNear(x.Ad() * y.Ad(), (x * y).Ad(), this->tol)) << "(4.15b)";
-    EXPECT_TRUE(GroupNear(G::exp(x.Ad() * a), x * G::exp(a) * x.inverse(), this->tol))
-        << "(4.15c)";
+    EXPECT_TRUE(GroupNear(G::exp(x.Ad() * a), x * G::exp(a) * x.inverse(), this->tol)) << "(4.15c)";
     EXPECT_TRUE(GroupNear(x.rplus(a), x.lplus(x.Ad() * a), this->tol)) << "(4.15d)";
     EXPECT_TRUE(GroupNear(x + a, x * G::exp(a), this->tol)) << "x + a = x exp(a)";
     G z = x;
@@ -145,8 +144,8 @@ TYPED_TEST(Groups, MatrixLieAlgebra) {
     const typename G::Jacobian ad = G::ad(a);
     EXPECT_TRUE(MatrixNear(G::exp(a).Ad(), ad.exp().eval(), mtol)) << "Ad(exp a) = e^ad(a)";
     // Ad_x hat: hat(Ad_x a) = X hat(a) X^-1
-    EXPECT_TRUE(MatrixNear(G::hat(x.Ad() * a), (x.matrix() * A * x.matrix().inverse()).eval(),
-                           this->tol));
+    EXPECT_TRUE(
+        MatrixNear(G::hat(x.Ad() * a), (x.matrix() * A * x.matrix().inverse()).eval(), this->tol));
   }
 }
 
@@ -166,12 +165,17 @@ TYPED_TEST(Groups, BchIsThirdOrder) {
       // exp(a) exp(b) = exp(a + b): the remainder is rounding only
       EXPECT_LE(remainder(a, b, 0.5), 10 * this->tol);
     } else {
-      const double r1 = remainder(a, b, 0.2), r2 = remainder(a, b, 0.1);
-      // the fourth-order term is ~1e-4 here, far above the rounding of either type
-      ASSERT_GT(r1, 1e3 * Tol<S>::eps);
+      // t = 0.2 -> 0.1 in double; 0.4 -> 0.2 in float, whose rounding (~eps |t a|) would
+      // otherwise be a tenth of the remainder at t = 0.1
+      const double t = std::is_same_v<S, float> ? 0.4 : 0.2;
+      const double r1 = remainder(a, b, t), r2 = remainder(a, b, t / 2);
+      // the remainder must stay well above the rounding of an O(t) result, or the ratio
+      // would measure noise
+      ASSERT_GT(r2, 50 * Tol<S>::eps * t);
       const double ratio = r1 / r2;
-      EXPECT_GT(ratio, 11.0) << "r(0.2) = " << r1 << ", r(0.1) = " << r2;
-      EXPECT_LT(ratio, 22.0) << "r(0.2) = " << r1 << ", r(0.1) = " << r2;
+      // 16 for a pure t^4 remainder; the t^5 term moves it by ~+-30% at these t
+      EXPECT_GT(ratio, 11.0) << "r(t) = " << r1 << ", r(t/2) = " << r2;
+      EXPECT_LT(ratio, 22.0) << "r(t) = " << r1 << ", r(t/2) = " << r2;
     }
   }
 }
@@ -219,8 +223,8 @@ TYPED_TEST(Groups, NormalizeProjectsBackOntoTheGroup) {
     const G z = G::from_coeffs_unchecked(c).normalized();
     EXPECT_TRUE(MatrixNear(y.coeffs(), z.coeffs(), 0.0));
     // the result is on the group (matrix(y^-1 y) = I) and within the perturbation of x
-    EXPECT_TRUE(MatrixNear((y.inverse() * y).matrix(), G::MatrixType::Identity().eval(),
-                           10 * this->tol));
+    EXPECT_TRUE(
+        MatrixNear((y.inverse() * y).matrix(), G::MatrixType::Identity().eval(), 10 * this->tol));
     EXPECT_LE(static_cast<double>((y - x).norm()), 1e-2);
     // normalize is idempotent
     G w = y;

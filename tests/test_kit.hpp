@@ -55,9 +55,8 @@ using AllGroups =
                      liekit::Bundle<liekit::S3f, liekit::SO2f, liekit::R2f>>;
 
 // The groups of the accuracy goal, in double (float is derived from each by cast).
-using AccuracyGroups =
-    ::testing::Types<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d, liekit::SO2d,
-                     liekit::U1d>;
+using AccuracyGroups = ::testing::Types<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d,
+                                        liekit::SO2d, liekit::U1d>;
 
 // ---- what the kit needs to know about a group -------------------------------------------
 // rot_offset / rot_dim locate the rotation angle in the tangent (translation first for SE2
@@ -177,8 +176,20 @@ template <class X, class Y>
   const double e = static_cast<double>(d.norm());
   if (e <= tol) return ::testing::AssertionSuccess();
   Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ", ", "", "", "(", ")");
-  return ::testing::AssertionFailure() << "|x (-) y| = " << e << " > " << tol
-                                       << "\n x = " << x.coeffs().transpose().format(fmt)
+  return ::testing::AssertionFailure()
+         << "|x (-) y| = " << e << " > " << tol << "\n x = " << x.coeffs().transpose().format(fmt)
+         << "\n y = " << y.coeffs().transpose().format(fmt);
+}
+
+// Bitwise-equal coefficients: two computations that must take the same path (a Jacobian
+// requested or not, a Map or an owned value).  rminus is no test of that: log(x^-1 x) of a
+// rotation matrix is rounding, not zero.
+template <class X, class Y>
+::testing::AssertionResult SameCoeffs(const liekit::LieGroupBase<X>& x,
+                                      const liekit::LieGroupBase<Y>& y) {
+  if (x.coeffs() == y.coeffs()) return ::testing::AssertionSuccess();
+  Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ", ", "", "", "(", ")");
+  return ::testing::AssertionFailure() << "x = " << x.coeffs().transpose().format(fmt)
                                        << "\n y = " << y.coeffs().transpose().format(fmt);
 }
 
@@ -197,8 +208,7 @@ struct Plain<T> {
   using type = typename std::remove_cvref_t<T>::Group;
 };
 template <class T>
-  requires(!Group<T> && requires { typename std::remove_cvref_t<T>::PlainObject; })
-struct Plain<T> {
+requires(!Group<T> && requires { typename std::remove_cvref_t<T>::PlainObject; }) struct Plain<T> {
   using type = typename std::remove_cvref_t<T>::PlainObject;
 };
 template <class T>
@@ -295,7 +305,9 @@ inline std::mt19937_64 make_rng(std::uint64_t salt = 0) {
 }
 
 // theta for which theta^2 = t (the thresholds of numerics.hpp are on theta^2).
-inline double angle_of(double t) { return std::sqrt(t); }
+inline double angle_of(double t) {
+  return std::sqrt(t);
+}
 
 // The edge angles in [0, pi) for scalar S: exact zero, tiny angles, both sides of every
 // threshold of detail/numerics.hpp (they are on theta^2: theta = sqrt(limit (1 -+ delta)),
@@ -314,16 +326,16 @@ std::vector<S> edge_angles() {
   const double delta = std::is_same_v<S, float> ? 1e-5 : 1e-12;
   std::vector<double> t_limits = {kSmallAngle<S>, kSinc3Limit<S>, kCosc4Limit<S>,
                                   kSe3Q3Limit<S>, kCotcLimit<S>,  kInverseTrigLimit<S>};
-  std::vector<double> angles = {0.0,    1e-12, 1e-8,        1e-6,          1e-4,
-                                1e-3,   0.5,   kPi / 2,     kPi - 1e-6,    kPi - 1e-9};
+  std::vector<double> angles = {0.0,  1e-12, 1e-8,    1e-6,       1e-4,
+                                1e-3, 0.5,   kPi / 2, kPi - 1e-6, kPi - 1e-9};
   for (double t : t_limits) {
     angles.push_back(angle_of(t * (1 - delta)));
     angles.push_back(angle_of(t * (1 + delta)));
   }
   const double L = kInverseTrigLimit<S>;
   for (double f : {1 - delta, 1 + delta}) {
-    angles.push_back(std::asin(std::sqrt(L * f)));       // SO3: sin^2(theta) = L
-    angles.push_back(2 * std::atan(std::sqrt(L * f)));   // S3: tan^2(theta/2) = L
+    angles.push_back(std::asin(std::sqrt(L * f)));      // SO3: sin^2(theta) = L
+    angles.push_back(2 * std::atan(std::sqrt(L * f)));  // S3: tan^2(theta/2) = L
   }
   std::vector<S> out;
   for (double a : angles) {
@@ -402,8 +414,7 @@ ScalarOf<G> angle(const TangentOf<G>& a) {
 // The edge angles (each with `per_angle` random axes / translations) followed by `n_random`
 // tangents of uniform angle in [0, pi).
 template <class G>
-std::vector<TangentOf<G>> tangent_samples(int n_random, int per_angle = 2,
-                                          std::uint64_t salt = 1) {
+std::vector<TangentOf<G>> tangent_samples(int n_random, int per_angle = 2, std::uint64_t salt = 1) {
   auto urbg = make_rng(salt);
   std::vector<TangentOf<G>> out;
   for (auto theta : edge_angles<ScalarOf<G>>()) {
@@ -446,10 +457,14 @@ MatL<N> matrix_series(const MatL<N>& A, Coefficient c, int max_terms = 400) {
   return sum;
 }
 
+// n! in long double (exact up to 25!, then correctly rounded products), tabulated once.
 inline long double factorial_l(int n) {
-  long double f = 1;
-  for (int i = 2; i <= n; ++i) f *= i;
-  return f;
+  static const std::vector<long double> table = [] {
+    std::vector<long double> f(1000, 1.0L);
+    for (std::size_t i = 1; i < f.size(); ++i) f[i] = f[i - 1] * static_cast<long double>(i);
+    return f;
+  }();
+  return table.at(static_cast<std::size_t>(n));
 }
 
 // zeta(s) for even s >= 2 by Euler-Maclaurin: sum_{k<K} k^-s + K^(1-s)/(s-1) + K^-s/2 +
@@ -469,11 +484,18 @@ inline long double zeta_l(int s) {
 // B_n / n!, the coefficients of t / (e^t - 1) (5.32, with B_0 = 1 and B_1 = -1/2), from
 // B_2n = (-1)^(n+1) 2 (2n)! zeta(2n) / (2 pi)^2n, independent of the table in numerics.hpp.
 inline long double bernoulli_over_factorial(int n) {
-  if (n == 0) return 1;
-  if (n == 1) return -0.5L;
-  if (n % 2 == 1) return 0;
-  const long double sign = (n / 2) % 2 == 1 ? 1 : -1;
-  return sign * 2 * zeta_l(n) / std::pow(2 * kPiL, static_cast<long double>(n));
+  static const std::vector<long double> table = [] {
+    std::vector<long double> c(1000, 0.0L);
+    c[0] = 1;
+    c[1] = -0.5L;
+    for (std::size_t m = 2; m < c.size(); m += 2) {
+      const long double sign = (m / 2) % 2 == 1 ? 1 : -1;
+      c[m] =
+          sign * 2 * zeta_l(static_cast<int>(m)) / std::pow(2 * kPiL, static_cast<long double>(m));
+    }
+    return c;
+  }();
+  return table.at(static_cast<std::size_t>(n));
 }
 
 template <int N>
@@ -492,8 +514,7 @@ MatL<N> series_dl_exp(const MatL<N>& ad) {
 // (5.33): dr_expinv = sum B_n (-1)^n / n! ad^n,  dl_expinv = sum B_n / n! ad^n  (theta < 2 pi)
 template <int N>
 MatL<N> series_dr_expinv(const MatL<N>& ad) {
-  return matrix_series<N>(
-      ad, [](int k) { return (k % 2 ? -1 : 1) * bernoulli_over_factorial(k); });
+  return matrix_series<N>(ad, [](int k) { return (k % 2 ? -1 : 1) * bernoulli_over_factorial(k); });
 }
 template <int N>
 MatL<N> series_dl_expinv(const MatL<N>& ad) {

@@ -192,13 +192,17 @@ class LieGroupBase {
   }
 
   // x (-) y = log(y^-1 x);  d/dx = dr_expinv(d) (5.47),  d/dy = -dl_expinv(d) (5.48)
+  // (d/dy uses dl_expinv(d) = dr_expinv(d) Ad(exp(d))^-1, so the trigonometry is shared.)
   template <class Other>
     requires SameGroup<Derived, Other>
   Tangent rminus(const LieGroupBase<Other>& y, Jacobian* J_x = nullptr,
                  Jacobian* J_y = nullptr) const {
-    const Tangent d =
-        Kernel::log(Kernel::compose(Kernel::inverse(y.coeffs()), coeffs()), J_x);
-    if (J_y) *J_y = -Kernel::dr_expinv(-d);
+    const Coeffs delta = Kernel::compose(Kernel::inverse(y.coeffs()), coeffs());
+    if (!J_y) return Kernel::log(delta, J_x);
+    Jacobian J;
+    const Tangent d = Kernel::log(delta, &J);
+    *J_y = -J * Kernel::Ad(Kernel::inverse(delta));
+    if (J_x) *J_x = J;
     return d;
   }
   template <class Other>

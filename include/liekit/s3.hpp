@@ -90,7 +90,7 @@ struct S3Kernel {
   }
 
   template <class X>
-  static Vec3 act(const X& x, const Vec3& p, Eigen::Matrix<S, 3, 3>* J_x, Mat3* J_p) {
+  LIEKIT_ALWAYS_INLINE static Vec3 act(const X& x, const Vec3& p, Mat3* J_x, Mat3* J_p) {
     if (J_x || J_p) {
       const Mat3 R = Ad(x);
       if (J_x) *J_x = -R * detail::skew(p);

@@ -117,7 +117,7 @@ struct SE2Kernel {
   }
 
   template <class X>
-  static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 3>* J_x, Mat2* J_p) {
+  LIEKIT_ALWAYS_INLINE static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 3>* J_x, Mat2* J_p) {
     const Vec2 Rp = rotate(x, p);
     if (J_x) {
       J_x->template leftCols<2>() = rot(x);

@@ -76,14 +76,14 @@ struct SE3Kernel {
     return pack(-(qi * Vec3(x.template head<3>())), qi.coeffs());
   }
 
-  static Coeffs exp(const Vec6& a, Mat6* J) {
+  LIEKIT_ALWAYS_INLINE static Coeffs exp(const Vec6& a, Mat6* J) {
     const Vec3 v = a.template head<3>(), w = a.template tail<3>();
     const Coeffs3 k = Coeffs3::from_theta2(w.squaredNorm());
     if (J) *J = dr_exp(v, w, k);
     return pack(detail::rotation_series(w, k.t, S(1), k.b, k.c) * v, detail::quaternion_exp(w, k));
   }
   template <class X>
-  static Vec6 log(const X& x, Mat6* J) {
+  LIEKIT_ALWAYS_INLINE static Vec6 log(const X& x, Mat6* J) {
     // the shortest rotation: q and -q are the same element of SE3
     const Eigen::Matrix<S, 4, 1> q =
         x(6) < S(0) ? Eigen::Matrix<S, 4, 1>(-x.template tail<4>()) : Eigen::Matrix<S, 4, 1>(x.template tail<4>());
@@ -130,7 +130,8 @@ struct SE3Kernel {
   }
 
   template <class X>
-  static Vec3 act(const X& x, const Vec3& p, Eigen::Matrix<S, 3, 6>* J_x, Mat3* J_p) {
+  LIEKIT_ALWAYS_INLINE static Vec3 act(const X& x, const Vec3& p, Eigen::Matrix<S, 3, 6>* J_x,
+                                       Mat3* J_p) {
     if (J_x || J_p) {
       const Mat3 R = quat(x).toRotationMatrix();
       if (J_x) *J_x << R, -R * detail::skew(p);
@@ -140,13 +141,16 @@ struct SE3Kernel {
     return quat(x) * p + x.template head<3>();
   }
 
-  // Q(v, w) of the left Jacobian [Jl Q; 0 Jl] (Barfoot (7.86)).
-  static Mat3 Q(const Vec3& v, const Vec3& w, const Coeffs3& k) {
-    const Mat3 V = detail::skew(v), W = detail::skew(w);
-    const Mat3 WV = W * V, VW = V * W;
-    const Mat3 WVW = WV * W;
-    return S(0.5) * V + k.c * (WV + VW + WVW) + k.cosc4() * (W * WV + VW * W - S(3) * WVW) +
-           k.se3_q3() * (WVW * W + W * WVW);
+  // Q(v, w) of the left Jacobian [Jl Q; 0 Jl] (Barfoot (7.86)), with its products of skew
+  // matrices expanded through hat(a) hat(b) = b a^T - (a . b) I, s = w . v:
+  //   Q = c (v w^T + w v^T) - 2 c3 s w w^T + 2 s (c3 theta^2 - c) I
+  //       + hat((1/2 - c2 theta^2) v + (2 c2 - c) s w)
+  // (no product of matrices; checked against the series (5.31) in tests/test_accuracy.cpp).
+  LIEKIT_ALWAYS_INLINE static Mat3 Q(const Vec3& v, const Vec3& w, const Coeffs3& k) {
+    const S s = w.dot(v), c2 = k.cosc4(), c3 = k.se3_q3();
+    Mat3 M = k.c * (v * w.transpose() + w * v.transpose()) - (S(2) * c3 * s) * (w * w.transpose());
+    M.diagonal().array() += S(2) * s * (c3 * k.t - k.c);
+    return M + detail::skew((S(0.5) - c2 * k.t) * v + ((S(2) * c2 - k.c) * s) * w);
   }
   static Mat6 dr_exp(const Vec3& v, const Vec3& w, const Coeffs3& k) {
     const Mat3 Jr = detail::rotation_dr_exp(w, k);

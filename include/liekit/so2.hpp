@@ -73,7 +73,7 @@ struct SO2Kernel {
     return rot(x);
   }
   template <class X>
-  static Vec2 act(const X& x, const Vec2& p, Vec2* J_x, Mat2* J_p) {
+  LIEKIT_ALWAYS_INLINE static Vec2 act(const X& x, const Vec2& p, Vec2* J_x, Mat2* J_p) {
     const Vec2 y = rot(x) * p;
     if (J_x) *J_x = detail::perp(y);
     if (J_p) *J_p = rot(x);

@@ -51,8 +51,10 @@ struct SO3Kernel {
     return pack(rot(x) * rot(y));
   }
   template <class X>
-  static Coeffs inverse(const X& x) {
-    return pack(rot(x).transpose());
+  static Coeffs inverse(const X& x) {  // the transpose, index by index
+    Coeffs c;
+    c << x(0), x(3), x(6), x(1), x(4), x(7), x(2), x(5), x(8);
+    return c;
   }
 
   static Coeffs exp(const Vec3& w, Mat3* J) {
@@ -80,7 +82,7 @@ struct SO3Kernel {
   }
 
   template <class X>
-  static Vec3 act(const X& x, const Vec3& p, Mat3* J_x, Mat3* J_p) {
+  LIEKIT_ALWAYS_INLINE static Vec3 act(const X& x, const Vec3& p, Mat3* J_x, Mat3* J_p) {
     if (J_x) *J_x = -rot(x) * detail::skew(p);
     if (J_p) *J_p = rot(x);
     return rot(x) * p;

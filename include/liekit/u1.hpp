@@ -73,7 +73,7 @@ struct U1Kernel {
   }
 
   template <class X>
-  static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 1>* J_x, Mat2* J_p) {
+  LIEKIT_ALWAYS_INLINE static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 1>* J_x, Mat2* J_p) {
     const Vec2 y(x(0) * p(0) - x(1) * p(1), x(1) * p(0) + x(0) * p(1));
     if (J_x) *J_x = detail::perp(y);
     if (J_p) *J_p = matrix(x);

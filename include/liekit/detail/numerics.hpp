@@ -22,6 +22,14 @@
 #include <cstddef>
 #include <type_traits>
 
+// Small kernels that GCC would otherwise leave out of line in callers that use them several
+// times (measured: SO3 log 1.6x, SE3 exp 1.3x faster when inlined; docs/benchmarks.md).
+#if defined(__GNUC__)
+#define LIEKIT_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define LIEKIT_ALWAYS_INLINE inline
+#endif
+
 namespace liekit::detail {
 
 // The floating-point type underneath S: S itself, or T for ceres::Jet<T, N> (detected
@@ -160,7 +168,7 @@ struct RotationCoeffs {
   S c;              // (theta - sin theta) / theta^3
 
   // Computes every coefficient from t = theta^2 >= 0.
-  static RotationCoeffs from_theta2(const S& theta2) {
+  LIEKIT_ALWAYS_INLINE static RotationCoeffs from_theta2(const S& theta2) {
     using std::cos;
     using std::sin;
     using std::sqrt;

@@ -20,7 +20,7 @@ using Matrix3 = Eigen::Matrix<S, 3, 3>;
 
 // hat(w) for w in R^3: the skew matrix with hat(w) v = w x v.
 template <class Derived>
-Matrix3<typename Derived::Scalar> skew(const Eigen::MatrixBase<Derived>& w) {
+LIEKIT_ALWAYS_INLINE Matrix3<typename Derived::Scalar> skew(const Eigen::MatrixBase<Derived>& w) {
   using S = typename Derived::Scalar;
   Matrix3<S> W;
   W << S(0), -w(2), w(1),  //
@@ -31,7 +31,7 @@ Matrix3<typename Derived::Scalar> skew(const Eigen::MatrixBase<Derived>& w) {
 
 // alpha I + beta hat(w) + gamma hat(w)^2, the shape of every rotation formula above.
 template <class S>
-Matrix3<S> rotation_series(const Vector3<S>& w, const S& theta2, const S& alpha, const S& beta,
+LIEKIT_ALWAYS_INLINE Matrix3<S> rotation_series(const Vector3<S>& w, const S& theta2, const S& alpha, const S& beta,
                            const S& gamma) {
   Matrix3<S> M = gamma * (w * w.transpose());
   M.diagonal().array() += alpha - gamma * theta2;
@@ -66,19 +66,20 @@ Matrix3<S> rotation_dr_expinv(const Vector3<S>& w, const RotationCoeffs<S>& k) {
 
 // The rotation vector of a rotation matrix, accurate over [0, pi] (reference notes 11.11,
 // made robust): the angle from atan2(|s|, c) with s = vee(R - R^T)/2 = sin(theta) n and
-// c = (tr R - 1)/2; the axis from s while theta < pi/2, and from the symmetric part
-// (R + R^T)/2 - c I = (1 - c) n n^T beyond, where s has lost its relative precision.
+// c = (tr R - 1)/2; the axis from s while cos(theta) > -0.9 (|s| > 0.43, so s keeps its
+// relative precision to 2.3 eps), and from the symmetric part (R + R^T)/2 - c I = (1 - c) n n^T
+// beyond, up to and at pi.
 template <class S>
-Vector3<S> rotation_log(const Matrix3<S>& R) {
+LIEKIT_ALWAYS_INLINE Vector3<S> rotation_log(const Matrix3<S>& R) {
   using std::atan2;
   using std::sqrt;
   const Vector3<S> s(S(0.5) * (R(2, 1) - R(1, 2)), S(0.5) * (R(0, 2) - R(2, 0)),
                      S(0.5) * (R(1, 0) - R(0, 1)));
   const S c = S(0.5) * (R.trace() - S(1));
   const S s2 = s.squaredNorm();
-  if (c > S(0)) {
-    // theta / sin(theta) = asin(|s|)/|s|, smooth at the identity
-    if (s2 < S(kInverseTrigLimit<S>)) return horner(s2, kAsinc) * s;
+  if (c > S(-0.9)) {
+    // theta / sin(theta) = asin(|s|)/|s| near the identity (c > 0 there), smooth at it
+    if (s2 < S(kInverseTrigLimit<S>) && c > S(0)) return horner(s2, kAsinc) * s;
     const S sn = sqrt(s2);
     return (atan2(sn, c) / sn) * s;
   }
