@@ -65,7 +65,8 @@ template <class B, std::size_t I, class Size>
 constexpr int offset(Size size) {
   return [&]<std::size_t... J>(std::index_sequence<J...>) {
     return (0 + ... + size(std::type_identity<PartT<B, J>>{}));
-  }(std::make_index_sequence<I>{});
+  }
+  (std::make_index_sequence<I>{});
 }
 template <class B, std::size_t I>
 constexpr int kDofOff = offset<B, I>([](auto t) { return decltype(t)::type::Dof; });
@@ -81,7 +82,8 @@ template <class B, class F>
 void for_parts(F&& f) {
   [&]<std::size_t... I>(std::index_sequence<I...>) {
     (f(std::integral_constant<std::size_t, I>{}), ...);
-  }(std::make_index_sequence<PartsOf<B>::count>{});
+  }
+  (std::make_index_sequence<PartsOf<B>::count>{});
 }
 
 // The part I's segment of a bundle tangent / coefficient vector / point, as a plain vector.
@@ -295,7 +297,8 @@ TYPED_TEST(BundleTest, GroupOperationsArePartwise) {
     const typename B::Point q = x.act(p, &Jax, &Jap);
     const J Ad = x.Ad(), ad = B::ad(a);
     const typename B::MatrixType X = x.matrix(), A = B::hat(a);
-    for (const J* M : std::initializer_list<const J*>{&Jcx, &Jcy, &Jinv, &Jbx, &Jby, &Jpx, &Jpa, &Jmx, &Jmy, &Ad, &ad}) {
+    for (const J* M : std::initializer_list<const J*>{&Jcx, &Jcy, &Jinv, &Jbx, &Jby, &Jpx, &Jpa,
+                                                      &Jmx, &Jmy, &Ad, &ad}) {
       EXPECT_TRUE(BlockDiagonal<B>(*M, dof_blocks<B>(), dof_blocks<B>()));
     }
     EXPECT_TRUE(BlockDiagonal<B>(Jax, point_blocks<B>(), dof_blocks<B>()));
@@ -315,21 +318,21 @@ TYPED_TEST(BundleTest, GroupOperationsArePartwise) {
       typename P::Jacobian Kx, Ky;
       auto blk = [&](const J& M) { return M.template block<d, d>(o, o); };
 
-      EXPECT_TRUE(Near(coeffs_part<B, i()>(xy.coeffs()), xp.compose(yp, &Kx, &Ky).coeffs(),
-                       kSameFormula))
+      EXPECT_TRUE(
+          Near(coeffs_part<B, i()>(xy.coeffs()), xp.compose(yp, &Kx, &Ky).coeffs(), kSameFormula))
           << "compose";
       EXPECT_TRUE(Near(blk(Jcx), Kx, kSameFormula));
       EXPECT_TRUE(Near(blk(Jcy), Ky, kSameFormula));
       EXPECT_TRUE(Near(coeffs_part<B, i()>(xi.coeffs()), xp.inverse(&Kx).coeffs(), kSameFormula))
           << "inverse";
       EXPECT_TRUE(Near(blk(Jinv), Kx, kSameFormula));
-      EXPECT_TRUE(Near(coeffs_part<B, i()>(bt.coeffs()), xp.between(yp, &Kx, &Ky).coeffs(),
-                       kSameFormula))
+      EXPECT_TRUE(
+          Near(coeffs_part<B, i()>(bt.coeffs()), xp.between(yp, &Kx, &Ky).coeffs(), kSameFormula))
           << "between";
       EXPECT_TRUE(Near(blk(Jbx), Kx, kSameFormula));
       EXPECT_TRUE(Near(blk(Jby), Ky, kSameFormula));
-      EXPECT_TRUE(Near(coeffs_part<B, i()>(xa.coeffs()), xp.rplus(ap, &Kx, &Ky).coeffs(),
-                       kSameFormula))
+      EXPECT_TRUE(
+          Near(coeffs_part<B, i()>(xa.coeffs()), xp.rplus(ap, &Kx, &Ky).coeffs(), kSameFormula))
           << "rplus";
       EXPECT_TRUE(Near(blk(Jpx), Kx, kSameFormula));
       EXPECT_TRUE(Near(blk(Jpa), Ky, kSameFormula));
@@ -342,8 +345,8 @@ TYPED_TEST(BundleTest, GroupOperationsArePartwise) {
 
       typename P::PointJacobian Px;
       typename P::PointMatrix Pp;
-      EXPECT_TRUE(Near(point_part<B, i()>(q), xp.act(point_part<B, i()>(p), &Px, &Pp),
-                       kSameFormula))
+      EXPECT_TRUE(
+          Near(point_part<B, i()>(q), xp.act(point_part<B, i()>(p), &Px, &Pp), kSameFormula))
           << "act";
       EXPECT_TRUE(Near(Jax.template block<pd, d>(po, o), Px, kSameFormula));
       EXPECT_TRUE(Near(Jap.template block<pd, pd>(po, po), Pp, kSameFormula));
@@ -372,8 +375,7 @@ TYPED_TEST(BundleTest, JacobiansMatchNumericalDerivatives) {
     EXPECT_TRUE(Near(numerical_jacobian([](const T& v) { return B::exp(v); }, a), Ja, kFd))
         << "exp";
     x.log(&Ja);
-    EXPECT_TRUE(Near(numerical_jacobian([](const B& g) { return g.log(); }, x), Ja, kFd))
-        << "log";
+    EXPECT_TRUE(Near(numerical_jacobian([](const B& g) { return g.log(); }, x), Ja, kFd)) << "log";
     x.inverse(&Ja);
     EXPECT_TRUE(Near(numerical_jacobian([](const B& g) { return g.inverse(); }, x), Ja, kFd))
         << "inverse";
@@ -402,8 +404,8 @@ TYPED_TEST(BundleTest, JacobiansMatchNumericalDerivatives) {
     x.act(p, &Jx, &Jp);
     EXPECT_TRUE(Near(numerical_jacobian([&](const B& g) { return g.act(p); }, x), Jx, kFd))
         << "act d/dx";
-    EXPECT_TRUE(Near(numerical_jacobian([&](const typename B::Point& v) { return x.act(v); }, p),
-                     Jp, kFd))
+    EXPECT_TRUE(
+        Near(numerical_jacobian([&](const typename B::Point& v) { return x.act(v); }, p), Jp, kFd))
         << "act d/dp";
   }
 }
@@ -471,12 +473,14 @@ TYPED_TEST(BundleTest, FromParts) {
   // from owning parts
   const B y = [&]<std::size_t... I>(std::index_sequence<I...>) {
     return B::from_parts(group_part<B, I>(x)...);
-  }(std::make_index_sequence<PartsOf<B>::count>{});
+  }
+  (std::make_index_sequence<PartsOf<B>::count>{});
   EXPECT_TRUE(Near(y.coeffs(), x.coeffs(), 0.0));
   // from part views (Maps) of another bundle
   const B z = [&]<std::size_t... I>(std::index_sequence<I...>) {
     return B::from_parts(x.template get<I>()...);
-  }(std::make_index_sequence<PartsOf<B>::count>{});
+  }
+  (std::make_index_sequence<PartsOf<B>::count>{});
   EXPECT_TRUE(Near(z.coeffs(), x.coeffs(), 0.0));
   for_parts<B>([&](auto i) {
     EXPECT_TRUE(Near(y.template get<i()>().coeffs(), group_part<B, i()>(x).coeffs(), 0.0));

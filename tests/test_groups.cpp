@@ -17,7 +17,7 @@ class Groups : public ::testing::Test {
   using Tangent = typename G::Tangent;
   static constexpr double tol = Tol<S>::identity;
 };
-TYPED_TEST_SUITE(Groups, AllGroups);
+TYPED_TEST_SUITE(Groups, AllGroups, liekit_test::GroupNames);
 
 constexpr int kSamples = 10000;
 

@@ -37,7 +37,7 @@ class Jacobians : public ::testing::Test {
     return o.str();
   }
 };
-TYPED_TEST_SUITE(Jacobians, AllGroups);
+TYPED_TEST_SUITE(Jacobians, AllGroups, liekit_test::GroupNames);
 
 TYPED_TEST(Jacobians, Exp) {
   using G = TypeParam;

@@ -166,14 +166,13 @@ struct Sample {
 // locus of log).
 std::vector<Sample> samples() {
   using namespace liekit::detail;
-  std::vector<Sample> s = {{"identity", 0.0, true},
-                           {"zero rotation", 0.0},
-                           {"1e-9", 1e-9},
-                           {"1e-5", 1e-5}};
-  const std::pair<const char*, double> limits[] = {
-      {"kSmallAngle", kSmallAngle<double>}, {"kSinc3Limit", kSinc3Limit<double>},
-      {"kCosc4Limit", kCosc4Limit<double>}, {"kSe3Q3Limit", kSe3Q3Limit<double>},
-      {"kCotcLimit", kCotcLimit<double>}};
+  std::vector<Sample> s = {
+      {"identity", 0.0, true}, {"zero rotation", 0.0}, {"1e-9", 1e-9}, {"1e-5", 1e-5}};
+  const std::pair<const char*, double> limits[] = {{"kSmallAngle", kSmallAngle<double>},
+                                                   {"kSinc3Limit", kSinc3Limit<double>},
+                                                   {"kCosc4Limit", kCosc4Limit<double>},
+                                                   {"kSe3Q3Limit", kSe3Q3Limit<double>},
+                                                   {"kCotcLimit", kCotcLimit<double>}};
   constexpr double delta = 1e-10;
   for (const auto& [name, t] : limits) {
     s.push_back({std::string(name) + " below", std::sqrt(t * (1 - delta))});
@@ -214,8 +213,8 @@ class JetTest : public ::testing::Test {
   using JP = Jet<kPointDim>;
   using GP = Rebound<G, JP>;  // G over jets in the point directions
 };
-using Groups = ::testing::Types<SO3d, S3d, SE3d, SE2d, SO2d, U1d, R3d, Bundle<SE3d, R3d>,
-                                Bundle<S3d, SE2d>>;
+using Groups =
+    ::testing::Types<SO3d, S3d, SE3d, SE2d, SO2d, U1d, R3d, Bundle<SE3d, R3d>, Bundle<S3d, SE2d>>;
 TYPED_TEST_SUITE(JetTest, Groups);
 
 // d/da [(x (+) a) (-) y] at a = 0 is J_x of rminus; d/da [x (-) (y (+) a)] is J_y.

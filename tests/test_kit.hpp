@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <string>
 #include <random>
 #include <tuple>
 #include <type_traits>
@@ -105,6 +106,56 @@ struct KernelSpec<liekit::BundleKernel<Parts...>> {
 };
 template <class G>
 using Spec = KernelSpec<typename G::Kernel>;
+
+// Readable typed-test names ("SO3d", "Bundle_SE3d_R3d") instead of the kernel spelling.
+template <class Kernel>
+struct KernelName;
+template <class S>
+struct KernelName<liekit::SO3Kernel<S>> {
+  static std::string get() { return "SO3"; }
+};
+template <class S>
+struct KernelName<liekit::S3Kernel<S>> {
+  static std::string get() { return "S3"; }
+};
+template <class S>
+struct KernelName<liekit::SE3Kernel<S>> {
+  static std::string get() { return "SE3"; }
+};
+template <class S>
+struct KernelName<liekit::SE2Kernel<S>> {
+  static std::string get() { return "SE2"; }
+};
+template <class S>
+struct KernelName<liekit::SO2Kernel<S>> {
+  static std::string get() { return "SO2"; }
+};
+template <class S>
+struct KernelName<liekit::U1Kernel<S>> {
+  static std::string get() { return "U1"; }
+};
+template <class S, int N>
+struct KernelName<liekit::RnKernel<S, N>> {
+  static std::string get() { return "R" + std::to_string(N); }
+};
+template <class G>
+std::string group_name() {
+  using K = typename G::Kernel;
+  if constexpr (requires { K::Count; }) {
+    return [&]<std::size_t... I>(std::index_sequence<I...>) {
+      return ("Bundle" + ... + ("_" + group_name<typename K::template Part<I>>()));
+    }(std::make_index_sequence<K::Count>{});
+  } else {
+    return KernelName<K>::get() + (std::is_same_v<typename G::Scalar, float> ? "f" : "d");
+  }
+}
+// gtest's NameGenerator for TYPED_TEST_SUITE over groups.
+struct GroupNames {
+  template <class G>
+  static std::string GetName(int) {
+    return group_name<G>();
+  }
+};
 
 template <class G>
 constexpr bool is_bundle = Spec<G>::rot_dim < 0;

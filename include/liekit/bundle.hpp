@@ -61,7 +61,8 @@ struct BundleKernel {
   static void for_each_part(F&& f) {
     [&]<std::size_t... I>(std::index_sequence<I...>) {
       (f(std::integral_constant<std::size_t, I>{}), ...);
-    }(std::make_index_sequence<Count>{});
+    }
+    (std::make_index_sequence<Count>{});
   }
 
   // The I-th part's coefficients / tangent of a bundle vector.
@@ -140,8 +141,8 @@ struct BundleKernel {
   static Tangent vee(const MatrixType& A) {
     Tangent a;
     for_each_part([&](auto i) {
-      tan<i>(a) = K<i>::vee(
-          A.template block<Part<i>::Dim, Part<i>::Dim>(dim_offset[i], dim_offset[i]));
+      tan<i>(a) =
+          K<i>::vee(A.template block<Part<i>::Dim, Part<i>::Dim>(dim_offset[i], dim_offset[i]));
     });
     return a;
   }
@@ -233,11 +234,12 @@ class BundleInterface : public LieGroupBase<Derived> {
 
   // From one element per part, in order (owning elements or Maps of the declared groups).
   template <class... Ps>
-    requires(sizeof...(Ps) == BK::Count)
-  static Group from_parts(const Ps&... parts) {
-    static_assert([]<std::size_t... I>(std::index_sequence<I...>) {
-      return (SameGroup<Ps, typename BK::template Part<I>> && ...);
-    }(std::make_index_sequence<BK::Count>{}), "each argument must be an element of the matching part");
+  requires(sizeof...(Ps) == BK::Count) static Group from_parts(const Ps&... parts) {
+    static_assert(
+        []<std::size_t... I>(std::index_sequence<I...>) {
+          return (SameGroup<Ps, typename BK::template Part<I>> && ...);
+        }(std::make_index_sequence<BK::Count>{}),
+        "each argument must be an element of the matching part");
     typename Base::Coeffs c;
     std::size_t i = 0;
     ((c.template segment<std::remove_cvref_t<Ps>::RepSize>(BK::rep_offset[i++]) = parts.coeffs()),

@@ -39,14 +39,13 @@ class LieGroup;
 
 // Satisfied by owning groups and by Maps over them.
 template <class T>
-concept LieGroupType = std::derived_from<std::remove_cvref_t<T>,
-                                         LieGroupBase<std::remove_cvref_t<T>>>;
+concept LieGroupType =
+    std::derived_from<std::remove_cvref_t<T>, LieGroupBase<std::remove_cvref_t<T>>>;
 
 // Two group types share a kernel (the same group over the same scalar).
 template <class A, class B>
-concept SameGroup =
-    std::same_as<typename traits<std::remove_cvref_t<A>>::Kernel,
-                 typename traits<std::remove_cvref_t<B>>::Kernel>;
+concept SameGroup = std::same_as < typename traits<std::remove_cvref_t<A>>::Kernel,
+typename traits<std::remove_cvref_t<B>>::Kernel > ;
 
 template <class Kernel_>
 struct traits<LieGroup<Kernel_>> {
@@ -85,8 +84,7 @@ class LieGroupBase {
 
   // Assigns another element of the same group (writes through a Map).
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Derived& operator=(const LieGroupBase<Other>& other) {
+  requires SameGroup<Derived, Other> Derived& operator=(const LieGroupBase<Other>& other) {
     coeffs() = other.coeffs();
     return derived();
   }
@@ -143,30 +141,28 @@ class LieGroupBase {
 
   // x y;  d/dx = Ad(y^-1) (5.36),  d/dy = I (5.38)
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Group compose(const LieGroupBase<Other>& y, Jacobian* J_x = nullptr,
-                Jacobian* J_y = nullptr) const {
+  requires SameGroup<Derived, Other> Group compose(const LieGroupBase<Other>& y,
+                                                   Jacobian* J_x = nullptr, Jacobian* J_y = nullptr)
+  const {
     if (J_x) *J_x = Kernel::Ad(Kernel::inverse(y.coeffs()));
     if (J_y) J_y->setIdentity();
     return Group::from_coeffs_unchecked(Kernel::compose(coeffs(), y.coeffs()));
   }
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Group operator*(const LieGroupBase<Other>& y) const {
+  requires SameGroup<Derived, Other> Group operator*(const LieGroupBase<Other>& y) const {
     return Group::from_coeffs_unchecked(Kernel::compose(coeffs(), y.coeffs()));
   }
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Derived& operator*=(const LieGroupBase<Other>& y) {
+  requires SameGroup<Derived, Other> Derived& operator*=(const LieGroupBase<Other>& y) {
     coeffs() = Kernel::compose(coeffs(), y.coeffs());
     return derived();
   }
 
   // x^-1 y;  d/dx = -Ad(y^-1 x),  d/dy = I
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Group between(const LieGroupBase<Other>& y, Jacobian* J_x = nullptr,
-                Jacobian* J_y = nullptr) const {
+  requires SameGroup<Derived, Other> Group between(const LieGroupBase<Other>& y,
+                                                   Jacobian* J_x = nullptr, Jacobian* J_y = nullptr)
+  const {
     const Coeffs d = Kernel::compose(Kernel::inverse(coeffs()), y.coeffs());
     if (J_x) *J_x = -Kernel::Ad(Kernel::inverse(d));
     if (J_y) J_y->setIdentity();
@@ -194,9 +190,10 @@ class LieGroupBase {
   // x (-) y = log(y^-1 x);  d/dx = dr_expinv(d) (5.47),  d/dy = -dl_expinv(d) (5.48)
   // (d/dy uses dl_expinv(d) = dr_expinv(d) Ad(exp(d))^-1, so the trigonometry is shared.)
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Tangent rminus(const LieGroupBase<Other>& y, Jacobian* J_x = nullptr,
-                 Jacobian* J_y = nullptr) const {
+  requires SameGroup<Derived, Other> Tangent rminus(const LieGroupBase<Other>& y,
+                                                    Jacobian* J_x = nullptr,
+                                                    Jacobian* J_y = nullptr)
+  const {
     const Coeffs delta = Kernel::compose(Kernel::inverse(y.coeffs()), coeffs());
     if (!J_y) return Kernel::log(delta, J_x);
     Jacobian J;
@@ -206,8 +203,7 @@ class LieGroupBase {
     return d;
   }
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Tangent operator-(const LieGroupBase<Other>& y) const {
+  requires SameGroup<Derived, Other> Tangent operator-(const LieGroupBase<Other>& y) const {
     return rminus(y);
   }
 
@@ -221,13 +217,14 @@ class LieGroupBase {
 
   // x (-)l y = log(x y^-1);  d/dx = dr_expinv(d) Ad(y),  d/dy = -dr_expinv(d) Ad(y)
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Tangent lminus(const LieGroupBase<Other>& y, Jacobian* J_x = nullptr,
-                 Jacobian* J_y = nullptr) const {
+  requires SameGroup<Derived, Other> Tangent lminus(const LieGroupBase<Other>& y,
+                                                    Jacobian* J_x = nullptr,
+                                                    Jacobian* J_y = nullptr)
+  const {
     Jacobian Jlog;
     const bool want = J_x || J_y;
-    const Tangent d = Kernel::log(Kernel::compose(coeffs(), Kernel::inverse(y.coeffs())),
-                                  want ? &Jlog : nullptr);
+    const Tangent d =
+        Kernel::log(Kernel::compose(coeffs(), Kernel::inverse(y.coeffs())), want ? &Jlog : nullptr);
     if (want) {
       const Jacobian J = Jlog * Kernel::Ad(y.coeffs());
       if (J_x) *J_x = J;
@@ -238,8 +235,9 @@ class LieGroupBase {
 
   // The geodesic x exp(s log(x^-1 y)): x at s = 0, y at s = 1.
   template <class Other>
-    requires SameGroup<Derived, Other>
-  Group interpolate(const LieGroupBase<Other>& y, const Scalar& s) const {
+  requires SameGroup<Derived, Other> Group interpolate(const LieGroupBase<Other>& y,
+                                                       const Scalar& s)
+  const {
     const Tangent d = Kernel::log(Kernel::compose(Kernel::inverse(coeffs()), y.coeffs()), nullptr);
     return Group::from_coeffs_unchecked(Kernel::compose(coeffs(), Kernel::exp(s * d, nullptr)));
   }
@@ -248,7 +246,7 @@ class LieGroupBase {
   // Coefficient-wise test ||x - y|| <= tol min(||x||, ||y||) as Eigen's isApprox; groups whose
   // coefficients double-cover the element (SE3's quaternion) compare both representatives.
   template <class Other>
-    requires SameGroup<Derived, Other>
+  requires SameGroup<Derived, Other>
   bool isApprox(const LieGroupBase<Other>& y,
                 const detail::real_scalar_t<Scalar>& tol =
                     Eigen::NumTraits<detail::real_scalar_t<Scalar>>::dummy_precision()) const {
@@ -307,8 +305,8 @@ class LieGroup : public Kernel::template Interface<LieGroup<Kernel>> {
 
   // Copies any element of the same group, e.g. SE3d g(Eigen::Map<const SE3d>(ptr)).
   template <class Other>
-    requires SameGroup<LieGroup, Other>
-  LieGroup(const LieGroupBase<Other>& other) : coeffs_(other.coeffs()) {}  // NOLINT
+  requires SameGroup<LieGroup, Other> LieGroup(const LieGroupBase<Other>& other)
+      : coeffs_(other.coeffs()) {}  // NOLINT
 
   using Base::operator=;
 

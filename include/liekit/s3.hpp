@@ -90,7 +90,7 @@ struct S3Kernel {
   }
 
   template <class X>
-  LIEKIT_ALWAYS_INLINE static Vec3 act(const X& x, const Vec3& p, Mat3* J_x, Mat3* J_p) {
+  static Vec3 act(const X& x, const Vec3& p, Mat3* J_x, Mat3* J_p) {
     if (J_x || J_p) {
       const Mat3 R = Ad(x);
       if (J_x) *J_x = -R * detail::skew(p);
@@ -104,8 +104,7 @@ struct S3Kernel {
     return detail::rotation_dr_exp(a, detail::RotationCoeffs<S>::from_theta2(a.squaredNorm()));
   }
   static Mat3 dr_expinv(const Vec3& a) {
-    return detail::rotation_dr_expinv(a,
-                                      detail::RotationCoeffs<S>::from_theta2(a.squaredNorm()));
+    return detail::rotation_dr_expinv(a, detail::RotationCoeffs<S>::from_theta2(a.squaredNorm()));
   }
 
   // Uniform on S3 (Shoemake, "Uniform random rotations", Graphics Gems III, 1992).
@@ -169,21 +168,24 @@ class S3Interface : public LieGroupBase<Derived> {
   }
 
   // The shortest rotation taking direction u to direction v: the half-way-vector form of
-  // (11.34), q = (u x h, u . h) with h = (u + v)/|u + v|.  When u and v are within 1e-4 of
-  // opposite, h is too inaccurate (its error is eps/|u + v|) and the rotation is built as the
-  // small rotation u -> -v followed by a half turn about an axis orthogonal to v: it maps u
-  // onto v to rounding, though near-opposite vectors have no well-conditioned shortest one.
+  // (11.34), q = (u x h, u . h) with h = (u + v)/|u + v|.  When |u + v| < 1e-4 (0.05 in float), h
+  // is too inaccurate (its error is eps/|u + v|) and the rotation is built as the small rotation u
+  // -> -v followed by a half turn about an axis orthogonal to v: it maps u onto v to rounding,
+  // though near-opposite vectors have no well-conditioned shortest one.
   static Group from_two_vectors(const Vector3& u, const Vector3& v) {
     detail::require(u.allFinite() && v.allFinite() && u.squaredNorm() > Scalar(0) &&
                         v.squaredNorm() > Scalar(0),
                     "S3::from_two_vectors", "the vectors must be finite and non-zero");
     const Vector3 un = u.normalized(), vn = v.normalized();
     const Vector3 h = un + vn;
-    if (h.squaredNorm() > Scalar(1e-8)) return half_way(un, h.normalized());
+    // |h| above 1e-4 in double (error <= 2e-12), 0.05 in float (<= 1e-6)
+    const Scalar limit(detail::per_type<Scalar>(1e-8, 2.5e-3));
+    if (h.squaredNorm() > limit) return half_way(un, h.normalized());
     Eigen::Index k;
     vn.cwiseAbs().minCoeff(&k);  // the basis vector least aligned with v
     const Vector3 n = vn.cross(Vector3::Unit(k)).normalized();
-    const Group half_turn = Group::from_coeffs_unchecked(typename Base::Coeffs(n(0), n(1), n(2), Scalar(0)));
+    const Group half_turn =
+        Group::from_coeffs_unchecked(typename Base::Coeffs(n(0), n(1), n(2), Scalar(0)));
     return half_turn * half_way(un, (un - vn).normalized());
   }
 

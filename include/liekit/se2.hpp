@@ -117,7 +117,7 @@ struct SE2Kernel {
   }
 
   template <class X>
-  LIEKIT_ALWAYS_INLINE static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 3>* J_x, Mat2* J_p) {
+  static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 3>* J_x, Mat2* J_p) {
     const Vec2 Rp = rotate(x, p);
     if (J_x) {
       J_x->template leftCols<2>() = rot(x);
@@ -145,9 +145,7 @@ struct SE2Kernel {
     return J;
   }
   static Mat3 dr_exp(const Vec3& a) { return dr_exp(a, Coeffs3::from_theta2(a(2) * a(2))); }
-  static Mat3 dr_expinv(const Vec3& a) {
-    return dr_expinv(a, Coeffs3::from_theta2(a(2) * a(2)));
-  }
+  static Mat3 dr_expinv(const Vec3& a) { return dr_expinv(a, Coeffs3::from_theta2(a(2) * a(2))); }
 
   template <class Urbg>
   static Coeffs random(Urbg& urbg) {
@@ -173,7 +171,9 @@ class SE2Interface : public LieGroupBase<Derived> {
   // Views of the coefficients: writable through an owning element or a mutable Map.
   auto translation() { return this->coeffs().template head<2>(); }
   auto translation() const { return this->coeffs().template head<2>(); }
-  U1<Scalar> u1() const { return U1<Scalar>::from_coeffs_unchecked(this->coeffs().template tail<2>()); }
+  U1<Scalar> u1() const {
+    return U1<Scalar>::from_coeffs_unchecked(this->coeffs().template tail<2>());
+  }
   SO2<Scalar> so2() const { return SO2<Scalar>::from_u1(u1()); }
   Scalar angle() const { return u1().angle(); }
   Matrix2 rotation_matrix() const { return SE2Kernel<Scalar>::rot(this->coeffs()); }
@@ -182,7 +182,7 @@ class SE2Interface : public LieGroupBase<Derived> {
     return from_parts(U1<Scalar>::from_angle(theta), Vector2(x, y));
   }
   template <class R>
-    requires SameGroup<R, U1<Scalar>> || SameGroup<R, SO2<Scalar>>
+  requires SameGroup<R, U1<Scalar>> || SameGroup<R, SO2<Scalar>>
   static Group from_parts(const LieGroupBase<R>& rotation, const Vector2& t) {
     typename Base::Coeffs c;
     if constexpr (SameGroup<R, U1<Scalar>>) {
@@ -196,10 +196,11 @@ class SE2Interface : public LieGroupBase<Derived> {
   // rotation block a rotation (SO2::from_matrix); throws std::invalid_argument otherwise.
   static Group from_matrix(const Matrix3& M, Real tol = detail::factory_tolerance<Real>()) {
     detail::require(M.allFinite(), "SE2::from_matrix", "the matrix is not finite");
-    detail::require((M.template bottomRows<1>() - Eigen::Matrix<Scalar, 1, 3>(Scalar(0), Scalar(0), Scalar(1)))
-                            .cwiseAbs()
-                            .maxCoeff() <= Scalar(tol),
-                    "SE2::from_matrix", "the last row is not (0, 0, 1)");
+    detail::require(
+        (M.template bottomRows<1>() - Eigen::Matrix<Scalar, 1, 3>(Scalar(0), Scalar(0), Scalar(1)))
+                .cwiseAbs()
+                .maxCoeff() <= Scalar(tol),
+        "SE2::from_matrix", "the last row is not (0, 0, 1)");
     return from_parts(SO2<Scalar>::from_matrix(M.template topLeftCorner<2, 2>(), tol),
                       M.template topRightCorner<2, 1>());
   }

@@ -85,8 +85,8 @@ struct SE3Kernel {
   template <class X>
   LIEKIT_ALWAYS_INLINE static Vec6 log(const X& x, Mat6* J) {
     // the shortest rotation: q and -q are the same element of SE3
-    const Eigen::Matrix<S, 4, 1> q =
-        x(6) < S(0) ? Eigen::Matrix<S, 4, 1>(-x.template tail<4>()) : Eigen::Matrix<S, 4, 1>(x.template tail<4>());
+    const Eigen::Matrix<S, 4, 1> q = x(6) < S(0) ? Eigen::Matrix<S, 4, 1>(-x.template tail<4>())
+                                                 : Eigen::Matrix<S, 4, 1>(x.template tail<4>());
     const Vec3 w = Rotation::log(q, nullptr);
     const Coeffs3 k = Coeffs3::from_theta2(w.squaredNorm());
     const Vec3 v = detail::rotation_series(w, k.t, S(1), S(-0.5), k.cotc()) * x.template head<3>();
@@ -130,8 +130,7 @@ struct SE3Kernel {
   }
 
   template <class X>
-  LIEKIT_ALWAYS_INLINE static Vec3 act(const X& x, const Vec3& p, Eigen::Matrix<S, 3, 6>* J_x,
-                                       Mat3* J_p) {
+  static Vec3 act(const X& x, const Vec3& p, Eigen::Matrix<S, 3, 6>* J_x, Mat3* J_p) {
     if (J_x || J_p) {
       const Mat3 R = quat(x).toRotationMatrix();
       if (J_x) *J_x << R, -R * detail::skew(p);
@@ -206,13 +205,15 @@ class SE3Interface : public LieGroupBase<Derived> {
   auto translation() { return this->coeffs().template head<3>(); }
   auto translation() const { return this->coeffs().template head<3>(); }
   Quaternion quaternion() const { return Quaternion(this->coeffs().template tail<4>()); }
-  S3<Scalar> s3() const { return S3<Scalar>::from_coeffs_unchecked(this->coeffs().template tail<4>()); }
+  S3<Scalar> s3() const {
+    return S3<Scalar>::from_coeffs_unchecked(this->coeffs().template tail<4>());
+  }
   SO3<Scalar> so3() const { return SO3<Scalar>::from_s3(s3()); }
   Matrix3 rotation_matrix() const { return quaternion().toRotationMatrix(); }
 
   // From a rotation (S3 or SO3) and a translation.
   template <class R>
-    requires SameGroup<R, S3<Scalar>> || SameGroup<R, SO3<Scalar>>
+  requires SameGroup<R, S3<Scalar>> || SameGroup<R, SO3<Scalar>>
   static Group from_parts(const LieGroupBase<R>& rotation, const Vector3& t) {
     typename Base::Coeffs c;
     if constexpr (SameGroup<R, S3<Scalar>>) {
@@ -234,11 +235,11 @@ class SE3Interface : public LieGroupBase<Derived> {
   // rotation); throws std::invalid_argument otherwise.
   static Group from_matrix(const Matrix4& M, Real tol = detail::factory_tolerance<Real>()) {
     detail::require(M.allFinite(), "SE3::from_matrix", "the matrix is not finite");
-    detail::require(
-        (M.template bottomRows<1>() - Eigen::Matrix<Scalar, 1, 4>(Scalar(0), Scalar(0), Scalar(0), Scalar(1)))
-                .cwiseAbs()
-                .maxCoeff() <= Scalar(tol),
-        "SE3::from_matrix", "the last row is not (0, 0, 0, 1)");
+    detail::require((M.template bottomRows<1>() -
+                     Eigen::Matrix<Scalar, 1, 4>(Scalar(0), Scalar(0), Scalar(0), Scalar(1)))
+                            .cwiseAbs()
+                            .maxCoeff() <= Scalar(tol),
+                    "SE3::from_matrix", "the last row is not (0, 0, 0, 1)");
     return from_parts(SO3<Scalar>::from_matrix(M.template topLeftCorner<3, 3>(), tol),
                       M.template topRightCorner<3, 1>());
   }

@@ -73,7 +73,7 @@ struct SO2Kernel {
     return rot(x);
   }
   template <class X>
-  LIEKIT_ALWAYS_INLINE static Vec2 act(const X& x, const Vec2& p, Vec2* J_x, Mat2* J_p) {
+  static Vec2 act(const X& x, const Vec2& p, Vec2* J_x, Mat2* J_p) {
     const Vec2 y = rot(x) * p;
     if (J_x) *J_x = detail::perp(y);
     if (J_p) *J_p = rot(x);
@@ -107,9 +107,7 @@ class SO2Interface : public LieGroupBase<Derived> {
   }
   Scalar angle() const { return this->log()(0); }
 
-  static Group from_angle(const Scalar& theta) {
-    return Base::exp(typename Base::Tangent(theta));
-  }
+  static Group from_angle(const Scalar& theta) { return Base::exp(typename Base::Tangent(theta)); }
   // Checked factory: throws std::invalid_argument unless M is finite, |M^T M - I| <= tol and
   // det M > 0; returns M made exactly orthonormal.
   static Group from_matrix(const Matrix2& M, Real tol = detail::factory_tolerance<Real>()) {
@@ -131,7 +129,7 @@ class SO2Interface : public LieGroupBase<Derived> {
     return Group::from_coeffs_unchecked(c);
   }
   template <class Other>
-    requires SameGroup<Other, U1<Scalar>>
+  requires SameGroup<Other, U1<Scalar>>
   static Group from_u1(const LieGroupBase<Other>& z) {
     return Group::from_coeffs_unchecked(SO2Kernel<Scalar>::from_complex(z.coeffs()));
   }

@@ -3,8 +3,8 @@
 //   storage   R, 3x3, column-major (9 scalars)
 //   tangent   w in R^3, hat(w) = [w]x,  theta = |w|
 //   exp(w)    = I + sin(theta)/theta W + (1 - cos theta)/theta^2 W^2        (11.16a)
-//   log(R)    = theta n, angle in [0, pi] from atan2, axis from the skew part below pi/2
-//               and from the symmetric part above (robust at and near pi)   (11.11)
+//   log(R)    = theta n, angle in [0, pi] from atan2, axis from the skew part while
+//               cos theta > -0.9, from the symmetric part beyond (robust at and near pi)   (11.11)
 //   Ad(R)     = R,   ad(w) = hat(w)
 //   act       R . p = R p,  d/dR = -R hat(p),  d/dp = R
 //   dr_exp(w)    = I - (1 - cos theta)/theta^2 W + (theta - sin theta)/theta^3 W^2   (11.18a)
@@ -82,7 +82,7 @@ struct SO3Kernel {
   }
 
   template <class X>
-  LIEKIT_ALWAYS_INLINE static Vec3 act(const X& x, const Vec3& p, Mat3* J_x, Mat3* J_p) {
+  static Vec3 act(const X& x, const Vec3& p, Mat3* J_x, Mat3* J_p) {
     if (J_x) *J_x = -rot(x) * detail::skew(p);
     if (J_p) *J_p = rot(x);
     return rot(x) * p;
@@ -92,8 +92,7 @@ struct SO3Kernel {
     return detail::rotation_dr_exp(w, detail::RotationCoeffs<S>::from_theta2(w.squaredNorm()));
   }
   static Mat3 dr_expinv(const Vec3& w) {
-    return detail::rotation_dr_expinv(w,
-                                      detail::RotationCoeffs<S>::from_theta2(w.squaredNorm()));
+    return detail::rotation_dr_expinv(w, detail::RotationCoeffs<S>::from_theta2(w.squaredNorm()));
   }
 
   template <class Urbg>
@@ -140,11 +139,12 @@ class SO3Interface : public LieGroupBase<Derived> {
   }
   // Projecting twin: the nearest rotation to any finite matrix with positive determinant.
   static Group project(const Matrix3& M) {
-    return Group::from_coeffs_unchecked(SO3Kernel<Scalar>::pack(SO3Kernel<Scalar>::nearest_rotation(M)));
+    return Group::from_coeffs_unchecked(
+        SO3Kernel<Scalar>::pack(SO3Kernel<Scalar>::nearest_rotation(M)));
   }
 
   template <class Other>
-    requires SameGroup<Other, S3<Scalar>>
+  requires SameGroup<Other, S3<Scalar>>
   static Group from_s3(const LieGroupBase<Other>& q) {
     return Group::from_coeffs_unchecked(SO3Kernel<Scalar>::pack(S3Kernel<Scalar>::Ad(q.coeffs())));
   }

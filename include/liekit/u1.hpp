@@ -73,7 +73,7 @@ struct U1Kernel {
   }
 
   template <class X>
-  LIEKIT_ALWAYS_INLINE static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 1>* J_x, Mat2* J_p) {
+  static Vec2 act(const X& x, const Vec2& p, Eigen::Matrix<S, 2, 1>* J_x, Mat2* J_p) {
     const Vec2 y(x(0) * p(0) - x(1) * p(1), x(1) * p(0) + x(0) * p(1));
     if (J_x) *J_x = detail::perp(y);
     if (J_p) *J_p = matrix(x);
@@ -106,9 +106,7 @@ class U1Interface : public LieGroupBase<Derived> {
   Scalar angle() const { return this->log()(0); }
   Eigen::Matrix<Scalar, 2, 2> rotation_matrix() const { return this->matrix(); }
 
-  static Group from_angle(const Scalar& theta) {
-    return Base::exp(typename Base::Tangent(theta));
-  }
+  static Group from_angle(const Scalar& theta) { return Base::exp(typename Base::Tangent(theta)); }
   // Normalizes re + i im; throws std::invalid_argument when it is zero or not finite.
   static Group from_complex(const Scalar& re, const Scalar& im) {
     typename Base::Coeffs c(re, im);

@@ -39,10 +39,10 @@ struct real_scalar {
   using type = S;
 };
 template <class S>
-  requires requires(S s) {
-    s.a;
-    s.v;
-  }
+requires requires(S s) {
+  s.a;
+  s.v;
+}
 struct real_scalar<S> {
   using type = std::remove_cvref_t<decltype(std::declval<S>().a)>;
 };
@@ -64,7 +64,9 @@ constexpr double factorial(int n) {
   return f;
 }
 
-constexpr double sign_of_power(int k) { return k % 2 == 0 ? 1.0 : -1.0; }
+constexpr double sign_of_power(int k) {
+  return k % 2 == 0 ? 1.0 : -1.0;
+}
 
 constexpr double power(double x, int k) {
   double p = 1.0;
@@ -114,9 +116,10 @@ inline constexpr auto kSe3Q3 = series<14>([](int k) {
 
 // Bernoulli numbers B_2, B_4, ..., B_28 (reference notes (5.32), with B_0 = 1).
 inline constexpr std::array<double, 14> kBernoulliEven = {
-    1.0 / 6,        -1.0 / 30,       1.0 / 42,        -1.0 / 30,           5.0 / 66,
-    -691.0 / 2730,  7.0 / 6,         -3617.0 / 510,   43867.0 / 798,       -174611.0 / 330,
-    854513.0 / 138, -236364091.0 / 2730, 8553103.0 / 6, -23749461029.0 / 870};
+    1.0 / 6,       -1.0 / 30,           1.0 / 42,       -1.0 / 30,
+    5.0 / 66,      -691.0 / 2730,       7.0 / 6,        -3617.0 / 510,
+    43867.0 / 798, -174611.0 / 330,     854513.0 / 138, -236364091.0 / 2730,
+    8553103.0 / 6, -23749461029.0 / 870};
 
 // (1 - (x/2) cot(x/2)) / x^2 = sum_{n>=1} (-1)^(n+1) B_2n t^(n-1) / (2n)!
 // (the rotation coefficient of dr_expinv; radius of convergence 2 pi; closed form cancels
@@ -136,7 +139,7 @@ inline constexpr auto kAsinc = series<6>([](int k) {
 
 // Thresholds on t = theta^2 below which each polynomial replaces its closed form.
 // Without cancellation: where the first dropped term of the half-angle series (7 terms kept),
-// (t/4)^7 / 14!, is far below eps (1.5e-19 at t = 0.3; 4e-8 relative at t = 4 in float).
+// (t/4)^7 / 14!, is far below eps (1.5e-19 at t = 0.3; 2e-11 at t = 4 in float).
 template <class S>
 inline constexpr double kSmallAngle = per_type<S>(0.3, 4.0);
 // With cancellation: where the closed form is accurate to a few eps and the polynomial

@@ -31,8 +31,8 @@ LIEKIT_ALWAYS_INLINE Matrix3<typename Derived::Scalar> skew(const Eigen::MatrixB
 
 // alpha I + beta hat(w) + gamma hat(w)^2, the shape of every rotation formula above.
 template <class S>
-LIEKIT_ALWAYS_INLINE Matrix3<S> rotation_series(const Vector3<S>& w, const S& theta2, const S& alpha, const S& beta,
-                           const S& gamma) {
+LIEKIT_ALWAYS_INLINE Matrix3<S> rotation_series(const Vector3<S>& w, const S& theta2,
+                                                const S& alpha, const S& beta, const S& gamma) {
   Matrix3<S> M = gamma * (w * w.transpose());
   M.diagonal().array() += alpha - gamma * theta2;
   M(0, 1) -= beta * w(2);
