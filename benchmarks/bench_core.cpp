@@ -160,8 +160,7 @@ void register_eigen() {
   op("quat_product", [](const In& in, std::size_t i) { keep(in.q[i] * in.r[i]); });
   op("quat_act", [](const In& in, std::size_t i) { keep(in.q[i] * in.p[i]); });
   op("mat3_product", [](const In& in, std::size_t i) { keep((in.A[i] * in.B[i]).eval()); });
-  op("angleaxis_to_quat",
-     [](const In& in, std::size_t i) { keep(Eigen::Quaterniond(in.aa[i])); });
+  op("angleaxis_to_quat", [](const In& in, std::size_t i) { keep(Eigen::Quaterniond(in.aa[i])); });
 }
 
 }  // namespace

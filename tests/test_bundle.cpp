@@ -16,8 +16,8 @@
 
 // GCC 12 reports -Wmaybe-uninitialized false positives located inside the liekit and Eigen
 // headers when the bundle kernels are inlined into these tests (the part Jacobian 'Ji' of
-// BundleKernel::log at -O3, SO3Kernel::inverse at -O1 with the sanitizers; see the report).
-// The pragma covers the headers only: this file's own code keeps every warning.
+// BundleKernel::log at -O3, Eigen's assignment loops under -fsanitize at -O1; see the report).
+// The pragma covers the included headers only: this file's own code keeps every warning.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <Eigen/Core>

@@ -20,8 +20,8 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
-#include <string>
 #include <random>
+#include <string>
 #include <tuple>
 #include <type_traits>
 #include <vector>
@@ -136,18 +136,24 @@ struct KernelName<liekit::U1Kernel<S>> {
 };
 template <class S, int N>
 struct KernelName<liekit::RnKernel<S, N>> {
-  static std::string get() { return "R" + std::to_string(N); }
+  static std::string get() { return std::string("R").append(std::to_string(N)); }
 };
 template <class G>
 std::string group_name() {
   using K = typename G::Kernel;
+  // appends only: GCC 12 warns (-Wrestrict, a false positive) on "literal" + std::string
+  std::string name;
   if constexpr (requires { K::Count; }) {
-    return [&]<std::size_t... I>(std::index_sequence<I...>) {
-      return ("Bundle" + ... + ("_" + group_name<typename K::template Part<I>>()));
-    }(std::make_index_sequence<K::Count>{});
+    name.append("Bundle");
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      ((name.append("_"), name.append(group_name<typename K::template Part<I>>())), ...);
+    }
+    (std::make_index_sequence<K::Count>{});
   } else {
-    return KernelName<K>::get() + (std::is_same_v<typename G::Scalar, float> ? "f" : "d");
+    name.append(KernelName<K>::get());
+    name.append(std::is_same_v<typename G::Scalar, float> ? "f" : "d");
   }
+  return name;
 }
 // gtest's NameGenerator for TYPED_TEST_SUITE over groups.
 struct GroupNames {

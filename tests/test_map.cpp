@@ -5,17 +5,26 @@
 // element, run generic code written on LieGroupBase<D>, and use the documented layout.
 #include <gtest/gtest.h>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <type_traits>
 
+// GCC 12 with -fsanitize=address,undefined (the asan preset) reports -Wmaybe-uninitialized
+// false positives located inside Eigen's assignment loops once the kernels are inlined here
+// (GCC's manual advises against -Werror with sanitizers; see the report).  The pragma covers
+// the included headers only: this file's own code keeps every warning.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
 #include "liekit/liekit.hpp"
+#pragma GCC diagnostic pop
 
 namespace {
 
@@ -374,7 +383,9 @@ struct Summary {
 template <class D>
 Summary summarize(const liekit::LieGroupBase<D>& x, const typename D::Point& p) {
   using Base = liekit::LieGroupBase<D>;
-  typename Base::Jacobian J;
+  // NaN until log writes it (checked by the caller)
+  typename Base::Jacobian J =
+      Base::Jacobian::Constant(std::numeric_limits<typename Base::Scalar>::quiet_NaN());
   Summary s;
   s.log = x.log(&J);
   s.log_jacobian = J.reshaped();
@@ -404,6 +415,7 @@ TYPED_TEST(MapTest, GenericFunctionsAgree) {
     Eigen::Map<G> m(raw.data());
     const Eigen::Map<const G> cm(static_cast<const double*>(raw.data()));
     const Summary so = summarize(g, p), sm = summarize(m, p), sc = summarize(cm, p);
+    EXPECT_TRUE(so.log_jacobian.allFinite()) << "log wrote its Jacobian";
     for (const Summary* s : {&sm, &sc}) {
       EXPECT_TRUE(BitEqual(s->log, so.log));
       EXPECT_TRUE(BitEqual(s->log_jacobian, so.log_jacobian));

@@ -168,22 +168,28 @@ class S3Interface : public LieGroupBase<Derived> {
   }
 
   // The shortest rotation taking direction u to direction v: the half-way-vector form of
-  // (11.34), q = (u x h, u . h) with h = (u + v)/|u + v|.  When |u + v| < 1e-4 (0.05 in float), h
-  // is too inaccurate (its error is eps/|u + v|) and the rotation is built as the small rotation u
-  // -> -v followed by a half turn about an axis orthogonal to v: it maps u onto v to rounding,
-  // though near-opposite vectors have no well-conditioned shortest one.
+  // (11.34), q = (u x h, u . h) with h = (u + v)/|u + v|.  When |u + v| < 1e-4 (0.05 in
+  // float), h is too inaccurate (its error is eps/|u + v|), and the rotation is built as the
+  // small rotation u -> -v followed by a half turn about the axis m = u x v made exactly
+  // orthogonal to v: it maps u onto v to rounding and is the shortest rotation up to the
+  // eps/|u x v| uncertainty of m that no method avoids (any axis orthogonal to v when u = -v).
   static Group from_two_vectors(const Vector3& u, const Vector3& v) {
     detail::require(u.allFinite() && v.allFinite() && u.squaredNorm() > Scalar(0) &&
                         v.squaredNorm() > Scalar(0),
                     "S3::from_two_vectors", "the vectors must be finite and non-zero");
     const Vector3 un = u.normalized(), vn = v.normalized();
     const Vector3 h = un + vn;
-    // |h| above 1e-4 in double (error <= 2e-12), 0.05 in float (<= 1e-6)
     const Scalar limit(detail::per_type<Scalar>(1e-8, 2.5e-3));
     if (h.squaredNorm() > limit) return half_way(un, h.normalized());
-    Eigen::Index k;
-    vn.cwiseAbs().minCoeff(&k);  // the basis vector least aligned with v
-    const Vector3 n = vn.cross(Vector3::Unit(k)).normalized();
+    Vector3 n = un.cross(vn);
+    n -= n.dot(vn) * vn;
+    const Scalar eps = Eigen::NumTraits<detail::real_scalar_t<Scalar>>::epsilon();
+    if (n.squaredNorm() < Scalar(eps * eps)) {
+      Eigen::Index k;
+      vn.cwiseAbs().minCoeff(&k);  // the basis vector least aligned with v
+      n = vn.cross(Vector3::Unit(k));
+    }
+    n.normalize();
     const Group half_turn =
         Group::from_coeffs_unchecked(typename Base::Coeffs(n(0), n(1), n(2), Scalar(0)));
     return half_turn * half_way(un, (un - vn).normalized());
