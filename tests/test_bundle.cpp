@@ -3,6 +3,7 @@
 // and match a central-difference right derivative; part views must alias the right memory.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,16 +15,7 @@
 #include <type_traits>
 #include <utility>
 
-// GCC 12 reports -Wmaybe-uninitialized false positives located inside the liekit and Eigen
-// headers when the bundle kernels are inlined into these tests (the part Jacobian 'Ji' of
-// BundleKernel::log at -O3, Eigen's assignment loops under -fsanitize at -O1; see the report).
-// The pragma covers the included headers only: this file's own code keeps every warning.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <Eigen/Core>
-
 #include "liekit/liekit.hpp"
-#pragma GCC diagnostic pop
 
 namespace {
 
