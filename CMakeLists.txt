@@ -27,6 +27,7 @@ option(LIEKIT_BUILD_BENCHMARKS "Build the liekit benchmarks (needs Google Benchm
 option(LIEKIT_BUILD_EXAMPLES "Build the liekit examples" ${PROJECT_IS_TOP_LEVEL})
 option(LIEKIT_INSTALL "Generate the install rules and package config" ${PROJECT_IS_TOP_LEVEL})
 option(LIEKIT_WITH_CERES "Provide the 'ceres' component when Ceres Solver is found" ON)
+option(LIEKIT_WITH_SUITESPARSE "Use SuiteSparse CHOLMOD in the 'optim' component when found" ON)
 # The three below only change the flags of liekit's own tests, benchmarks and
 # examples (see cmake/liekitHelpers.cmake); they never reach liekit's users.
 option(LIEKIT_WERROR "Treat warnings as errors in liekit's own targets" OFF)
@@ -72,9 +73,30 @@ else()
   message(STATUS "liekit: component 'ceres' disabled (Ceres Solver 2.1 not found)")
 endif()
 
-# --- optim: Levenberg-Marquardt, dense and sparse (later) ---------------------
-#   find_package(SuiteSparse QUIET COMPONENTS CHOLMOD) (or Ceres' FindSuiteSparse);
-#   liekit_optim links liekit::liekit and the CHOLMOD target; list(APPEND LIEKIT_COMPONENTS optim)
+# --- optim: Levenberg-Marquardt, dense and sparse (include/liekit/optim/) -----
+# Always built: the dense solver and Eigen's SimplicialLDLT need Eigen only; with SuiteSparse
+# the sparse solver and covariance use CHOLMOD (LIEKIT_HAS_CHOLMOD=1).
+add_library(liekit_optim INTERFACE)
+add_library(liekit::optim ALIAS liekit_optim)
+set_target_properties(liekit_optim PROPERTIES EXPORT_NAME optim)
+target_link_libraries(liekit_optim INTERFACE liekit::liekit)
+set(LIEKIT_OPTIM_CHOLMOD OFF)
+if(LIEKIT_WITH_SUITESPARSE)
+  include(liekitFindCHOLMOD)
+  if(liekit_CHOLMOD_FOUND)
+    set(LIEKIT_OPTIM_CHOLMOD ON)
+    target_link_libraries(liekit_optim INTERFACE liekit::CHOLMOD)
+    target_compile_definitions(liekit_optim INTERFACE LIEKIT_HAS_CHOLMOD=1)
+  endif()
+endif()
+list(APPEND LIEKIT_COMPONENTS optim)
+if(LIEKIT_OPTIM_CHOLMOD)
+  message(STATUS "liekit: component 'optim' enabled (sparse Cholesky: SuiteSparse CHOLMOD)")
+else()
+  message(STATUS "liekit: component 'optim' enabled (sparse Cholesky: Eigen SimplicialLDLT; "
+                 "SuiteSparse CHOLMOD not found or LIEKIT_WITH_SUITESPARSE=OFF)")
+endif()
+
 # --- spline: Bezier and B-splines on groups (later; core only) ----------------
 # --- posegraph: g2o I/O, factors, generators (later; needs optim) -------------
 # --- control: ODEs, control and estimation (later) ----------------------------
@@ -121,6 +143,13 @@ if(LIEKIT_INSTALL)
       FILE liekitCeresTargets.cmake
       DESTINATION "${LIEKIT_INSTALL_CMAKEDIR}")
   endif()
+
+  install(TARGETS liekit_optim EXPORT liekitOptimTargets)
+  install(EXPORT liekitOptimTargets
+    NAMESPACE liekit::
+    FILE liekitOptimTargets.cmake
+    DESTINATION "${LIEKIT_INSTALL_CMAKEDIR}")
+  install(FILES cmake/liekitFindCHOLMOD.cmake DESTINATION "${LIEKIT_INSTALL_CMAKEDIR}")
 
   configure_package_config_file(
     "${CMAKE_CURRENT_SOURCE_DIR}/cmake/liekitConfig.cmake.in"

@@ -57,6 +57,17 @@ liekit_add_test_if_present(test_numerical_diff)
 
 # --- optim (dense Levenberg-Marquardt: Eigen only) ----------------------------------
 liekit_add_test_if_present(test_lm_dense)
+# Problems over groups, the sparse LM, covariances (autodiff residuals need ceres/jet.h)
+if(TARGET liekit::ceres)
+  liekit_add_test_if_present(test_optim_problem LIBRARIES liekit::optim liekit::ceres)
+  liekit_add_test_if_present(test_lm_sparse LIBRARIES liekit::optim liekit::ceres)
+  liekit_add_test_if_present(test_optim_groups LIBRARIES liekit::optim liekit::ceres)
+  liekit_add_test_if_present(test_covariance LIBRARIES liekit::optim liekit::ceres)
+  liekit_add_test_if_present(test_nist_solve LIBRARIES liekit::optim liekit::ceres)
+  if(TARGET test_nist_solve)
+    target_include_directories(test_nist_solve PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")
+  endif()
+endif()
 
 # --- component ceres -----------------------------------------------------------
 if(TARGET liekit::ceres)

@@ -147,7 +147,9 @@ set(cmakedir "${prefix}/share/cmake/liekit")
 foreach(f "${prefix}/include/liekit/liekit.hpp"
           "${cmakedir}/liekitConfig.cmake"
           "${cmakedir}/liekitConfigVersion.cmake"
-          "${cmakedir}/liekitTargets.cmake")
+          "${cmakedir}/liekitTargets.cmake"
+          "${cmakedir}/liekitOptimTargets.cmake"
+          "${cmakedir}/liekitFindCHOLMOD.cmake")
   if(NOT EXISTS "${f}")
     message(FATAL_ERROR "install_downstream: ${f} was not installed")
   endif()
@@ -163,6 +165,7 @@ downstream(core RUN app)
 if(EXPECT_CERES)
   downstream(ceres ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=ceres RUN app app_ceres)
 endif()
+downstream(optim ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=optim RUN app app_optim)
 
 # --- 4. expected failures -------------------------------------------------------
 downstream_must_fail(badcomponent

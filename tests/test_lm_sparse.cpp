@@ -1,0 +1,271 @@
+// The sparse Levenberg-Marquardt (optim/lm_sparse.hpp): agreement with the dense solver on pose
+// graphs, the backends against each other, stationarity of the result, rank-deficient systems,
+// NaN and domain errors, option checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "liekit/liekit.hpp"
+#include "liekit/optim/lm_sparse.hpp"
+#include "liekit/posegraph/synthetic.hpp"
+
+namespace {
+
+using liekit::R1d;
+using liekit::SE2d;
+using liekit::SE3d;
+namespace optim = liekit::optim;
+
+// r = L log(Z^-1 a^-1 b) with analytic right Jacobians: d/db = L dr_expinv(r),
+// d/da = -L dr_expinv(r) Ad((a^-1 b)^-1).
+template <class G>
+auto between_residual(const liekit::posegraph::Edge<G>& e) {
+  return [z_inv = e.measurement.inverse(), L = e.sqrt_information](
+             const G& a, const G& b, Eigen::Matrix<double, G::Dof, 1>& r, typename G::Jacobian* Ja,
+             typename G::Jacobian* Jb) {
+    const G ab = a.between(b);
+    const typename G::Tangent e = (z_inv * ab).log();
+    r = L * e;
+    if (Ja || Jb) {
+      const typename G::Jacobian LJ = L * G::dr_expinv(e);
+      if (Ja) *Ja = -LJ * ab.inverse().Ad();
+      if (Jb) *Jb = LJ;
+    }
+    return true;
+  };
+}
+
+R1d scalar(double v) {
+  return R1d::from_vector(Eigen::Matrix<double, 1, 1>(v));
+}
+
+template <class G>
+struct PoseGraph {
+  std::vector<G> x;
+  optim::Problem problem;
+
+  PoseGraph(const liekit::posegraph::Graph<G>& graph, bool fix_first) : x(graph.initial) {
+    std::vector<optim::Var<G>> v;
+    for (G& xi : x) v.push_back(problem.add_variable(xi));
+    for (const auto& e : graph.edges) {
+      problem.add_analytic_residual<G::Dof>(between_residual(e), v[static_cast<std::size_t>(e.i)],
+                                            v[static_cast<std::size_t>(e.j)]);
+    }
+    if (fix_first) problem.set_constant(v[0]);
+  }
+  PoseGraph(const PoseGraph&) = delete;  // the problem points into x
+};
+
+template <class G>
+liekit::posegraph::Graph<G> graph(int poses, std::uint64_t seed = 7) {
+  liekit::posegraph::SyntheticOptions o;
+  o.num_poses = poses;
+  o.poses_per_lap = 20;
+  o.seed = seed;
+  return liekit::posegraph::make_synthetic_graph<G>(o);
+}
+
+// Tolerances at which both solvers stop at the minimum to rounding.
+optim::SparseOptions tight_sparse() {
+  optim::SparseOptions o;
+  o.ftol = 1e-14;
+  o.gtol = 1e-12;
+  o.xtol = 1e-14;
+  o.max_iterations = 200;
+  return o;
+}
+optim::Options tight_dense() {
+  optim::Options o;
+  o.ftol = o.xtol = 1e-14;
+  return o;
+}
+
+template <class G>
+double max_pose_difference(const std::vector<G>& a, const std::vector<G>& b) {
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, a[i].rminus(b[i]).norm());
+  return d;
+}
+
+TEST(LmSparse, AgreesWithTheDenseSolverOnAnSE3PoseGraph) {
+  const auto g = graph<SE3d>(50);
+  PoseGraph<SE3d> dense(g, true), sparse(g, true);
+  const optim::Summary sd = optim::solve_dense(dense.problem, tight_dense());
+  const optim::SparseSummary ss = optim::solve_sparse(sparse.problem, tight_sparse());
+  ASSERT_TRUE(sd.converged()) << sd.message;
+  ASSERT_TRUE(ss.converged()) << ss.message;
+  // Whitened residuals at the minimum: 2 cost ~ chi^2 with m - n degrees of freedom (180 here,
+  // standard deviation 19); [0.5, 2] (m - n) is far outside the spread, far below the start.
+  const double dof = sparse.problem.num_residuals() - sparse.problem.tangent_dim();
+  EXPECT_GT(2 * ss.final_cost, 0.5 * dof);
+  EXPECT_LT(2 * ss.final_cost, 2.0 * dof);
+  EXPECT_GT(ss.initial_cost, 10 * ss.final_cost);
+  // One minimum, reached by both to rounding: the costs agree to 1e-10 relative and the poses
+  // to 1e-7 (the cost is flat to second order, so poses carry the square root of its error).
+  EXPECT_NEAR(sd.final_cost, ss.final_cost, 1e-10 * ss.final_cost);
+  EXPECT_LT(max_pose_difference(dense.x, sparse.x), 1e-7);
+  EXPECT_EQ(ss.cost_history.size(), static_cast<std::size_t>(ss.iterations) + 1);
+  EXPECT_EQ(ss.num_failed_factorizations, 0);
+  EXPECT_EQ(ss.linear_solver.empty(), false);
+}
+
+TEST(LmSparse, ResultIsStationary) {
+  const auto g = graph<SE2d>(80);
+  PoseGraph<SE2d> pg(g, true);
+  const optim::SparseSummary s = optim::solve_sparse(pg.problem, tight_sparse());
+  ASSERT_TRUE(s.converged()) << s.message;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  ASSERT_TRUE(optim::evaluate(pg.problem, r, &J));
+  // g = J^T r vanishes at a minimum; relative to |J| |r| the rounding floor is ~1e-13.
+  const Eigen::VectorXd grad = J.transpose() * r;
+  EXPECT_LT(grad.lpNorm<Eigen::Infinity>(), 1e-9 * J.norm() * r.norm());
+  EXPECT_NEAR(0.5 * r.squaredNorm(), s.final_cost, 1e-12 * s.final_cost);
+}
+
+TEST(LmSparse, BackendsAndOrderingsAgree) {
+  const auto g = graph<SE3d>(60, 11);
+  std::vector<optim::SparseOptions> variants;
+  auto add = [&](optim::SparseLinearSolver solver, optim::SparseOrdering ordering,
+                 bool supernodal) {
+    optim::SparseOptions o = tight_sparse();
+    o.linear_solver = solver;
+    o.ordering = ordering;
+    o.supernodal = supernodal;
+    variants.push_back(o);
+  };
+  add(optim::SparseLinearSolver::EigenLDLT, optim::SparseOrdering::Amd, true);
+  if (optim::has_cholmod()) {
+    add(optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, true);
+    add(optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, false);
+    add(optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Metis, true);
+  }
+  PoseGraph<SE3d> reference(g, true);
+  const optim::SparseSummary s0 = optim::solve_sparse(reference.problem, variants[0]);
+  ASSERT_TRUE(s0.converged()) << s0.message;
+  for (std::size_t k = 1; k < variants.size(); ++k) {
+    PoseGraph<SE3d> pg(g, true);
+    const optim::SparseSummary s = optim::solve_sparse(pg.problem, variants[k]);
+    SCOPED_TRACE(s.linear_solver);
+    ASSERT_TRUE(s.converged()) << s.message;
+    // Same iteration, different rounding of the factorization: same path, same minimum.
+    EXPECT_EQ(s.iterations, s0.iterations);
+    EXPECT_NEAR(s.final_cost, s0.final_cost, 1e-10 * s0.final_cost);
+    EXPECT_LT(max_pose_difference(pg.x, reference.x), 1e-7);
+  }
+}
+
+TEST(LmSparse, FreeGaugeIsHandled) {
+  // No constant pose: J^T J has a Dof-dimensional null space.  The damping keeps every system
+  // positive definite; the cost reached is the gauge-fixed minimum.
+  const auto g = graph<SE2d>(40);
+  PoseGraph<SE2d> fixed(g, true), free(g, false);
+  const auto sf = optim::solve_sparse(fixed.problem, tight_sparse());
+  optim::SparseOptions o = tight_sparse();
+  o.max_iterations = 500;
+  const auto sg = optim::solve_sparse(free.problem, o);
+  ASSERT_TRUE(sf.converged()) << sf.message;
+  EXPECT_TRUE(sg.converged()) << sg.message;
+  EXPECT_NEAR(sg.final_cost, sf.final_cost, 1e-8 * sf.final_cost);
+  for (const SE2d& x : free.x) EXPECT_TRUE(x.coeffs().allFinite());
+}
+
+TEST(LmSparse, RankDeficientSystemRejectsStepsInsteadOfFailing) {
+  // r = x0 + x1 - 1: J = [1 1] is rank one, so H = J^T J is singular; with the radius very large
+  // (mu = 1e-16 relative) the damped matrix is numerically singular and a factorization may fail;
+  // the solver must then raise mu and still converge.
+  R1d a = scalar(3.0), b = scalar(-7.0);
+  optim::Problem problem;
+  auto va = problem.add_variable(a);
+  auto vb = problem.add_variable(b);
+  problem.add_analytic_residual<1>(
+      [](const R1d& x, const R1d& y, Eigen::Matrix<double, 1, 1>& r,
+         Eigen::Matrix<double, 1, 1>* Jx, Eigen::Matrix<double, 1, 1>* Jy) {
+        r(0) = x.coeffs()(0) + y.coeffs()(0) - 1.0;
+        if (Jx) Jx->setOnes();
+        if (Jy) Jy->setOnes();
+        return true;
+      },
+      va, vb);
+  optim::SparseOptions o;
+  o.initial_radius = o.max_radius = 1e16;
+  const auto s = optim::solve_sparse(problem, o);
+  EXPECT_TRUE(std::isfinite(a.coeffs()(0)) && std::isfinite(b.coeffs()(0)));
+  EXPECT_LT(s.final_cost, 1e-20);
+  EXPECT_NEAR(a.coeffs()(0) + b.coeffs()(0), 1.0, 1e-12);
+}
+
+// r = atan(x - 3): from x = 0 the Gauss-Newton step lands at 12.5, where this residual is NaN
+// (or fails) beyond x = 6; the solver must shrink its region and still reach x = 3.
+struct Atan {
+  bool fail_instead_of_nan = false;
+  bool operator()(const R1d& x, Eigen::Matrix<double, 1, 1>& r,
+                  Eigen::Matrix<double, 1, 1>* J) const {
+    const double v = x.coeffs()(0);
+    if (v > 6.0) {
+      if (fail_instead_of_nan) return false;
+      r(0) = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      r(0) = std::atan(v - 3.0);
+    }
+    if (J) (*J)(0) = 1.0 / (1.0 + (v - 3.0) * (v - 3.0));
+    return true;
+  }
+};
+
+TEST(LmSparse, NonFiniteOrFailedTrialPointsShrinkTheRegion) {
+  for (const bool fail : {false, true}) {
+    R1d x = scalar(0.0);
+    optim::Problem problem;
+    problem.add_analytic_residual<1>(Atan{fail}, problem.add_variable(x));
+    const auto s = optim::solve_sparse(problem, tight_sparse());
+    ASSERT_TRUE(s.converged()) << s.message;
+    EXPECT_GT(s.num_rejected_steps, 0);
+    EXPECT_NEAR(x.coeffs()(0), 3.0, 1e-10);  // |r| ~ |x - 3| at the stop: below 1e-10
+  }
+}
+
+TEST(LmSparse, NonFiniteStartIsReportedAndNothingChanges) {
+  R1d x = scalar(7.0);  // r(7) is NaN
+  optim::Problem problem;
+  problem.add_analytic_residual<1>(Atan{}, problem.add_variable(x));
+  const auto s = optim::solve_sparse(problem);
+  EXPECT_EQ(s.termination, optim::TerminationReason::NonFiniteAtStart);
+  EXPECT_FALSE(s.converged());
+  EXPECT_EQ(x.coeffs()(0), 7.0);
+
+  R1d y = scalar(7.0);
+  optim::Problem failing;
+  failing.add_analytic_residual<1>(Atan{true}, failing.add_variable(y));
+  EXPECT_EQ(optim::solve_sparse(failing).termination, optim::TerminationReason::UserFailure);
+  EXPECT_EQ(y.coeffs()(0), 7.0);
+}
+
+TEST(LmSparse, IterationCapAndOptionChecks) {
+  const auto g = graph<SE2d>(40);
+  PoseGraph<SE2d> pg(g, true);
+  optim::SparseOptions o = tight_sparse();
+  o.max_iterations = 2;
+  const auto s = optim::solve_sparse(pg.problem, o);
+  EXPECT_EQ(s.termination, optim::TerminationReason::MaxIterations);
+  EXPECT_LE(s.iterations, 2);
+  EXPECT_LT(s.final_cost, s.initial_cost);
+
+  optim::SparseOptions bad;
+  bad.min_radius = 0;
+  EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+  bad = optim::SparseOptions();
+  bad.ftol = -1;
+  EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+  bad = optim::SparseOptions();
+  bad.linear_solver = optim::SparseLinearSolver::EigenLDLT;
+  bad.ordering = optim::SparseOrdering::Metis;
+  EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+  optim::Problem empty;
+  EXPECT_THROW(optim::solve_sparse(empty), std::invalid_argument);
+}
+
+}  // namespace
