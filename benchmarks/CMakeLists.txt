@@ -52,3 +52,33 @@ if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/nist_lm.cpp")
                          PASS_REGULAR_EXPRESSION "^.*4 passed, 0 failed")
   endif()
 endif()
+
+# nist_compare: the NIST StRD problems with liekit's dense LM, ceres::TinySolver and ceres::Solve
+# (LM, DENSE_QR) in one run: a table of LRE, iterations and time, then one benchmark per solve.
+if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/nist_compare.cpp")
+  liekit_add_benchmark(nist_compare LIBRARIES liekit::ceres)
+  target_include_directories(nist_compare PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  # The default --nist_dir; without the files there the program reports it and exits 0.
+  set(_nist_dir "${PROJECT_SOURCE_DIR}/../shared/data/nist")
+  target_compile_definitions(nist_compare PRIVATE "LIEKIT_NIST_DIR=\"${_nist_dir}\"")
+  # The avx512fintrin.h false positive of liekit_add_benchmark, here also as -Wuninitialized:
+  # TinySolver's LDLT of a fixed 8 x 8 matrix (the Gauss problems) reduces 8-double packets
+  # through _mm512_extractf64x4_pd, whose _mm256_undefined_pd placeholder GCC 12 flags.
+  if(LIEKIT_BENCH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU"
+     AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(nist_compare PRIVATE -Wno-uninitialized)
+  endif()
+  if(EXISTS "${_nist_dir}/Misra1a.dat" AND EXISTS "${_nist_dir}/DanWood.dat")
+    add_test(NAME nist_compare_smoke
+      COMMAND nist_compare --table_only "--nist_dir=${_nist_dir}" --problems=Misra1a,DanWood)
+    set_tests_properties(nist_compare_smoke PROPERTIES LABELS bench TIMEOUT 300)
+  endif()
+endif()
+
+# bench_lm_sparse: liekit's sparse LM (CHOLMOD, Eigen) against Ceres' on pose graphs.
+if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_lm_sparse.cpp")
+  liekit_add_benchmark(bench_lm_sparse LIBRARIES liekit::ceres liekit::optim)
+  add_test(NAME bench_lm_sparse_smoke
+    COMMAND bench_lm_sparse --benchmark_min_time=0.001 --benchmark_filter=/1$)
+  set_tests_properties(bench_lm_sparse_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

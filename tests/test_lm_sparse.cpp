@@ -10,6 +10,7 @@
 
 #include "liekit/liekit.hpp"
 #include "liekit/optim/lm_sparse.hpp"
+#include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 
 namespace {
@@ -18,25 +19,6 @@ using liekit::R1d;
 using liekit::SE2d;
 using liekit::SE3d;
 namespace optim = liekit::optim;
-
-// r = L log(Z^-1 a^-1 b) with analytic right Jacobians: d/db = L dr_expinv(r),
-// d/da = -L dr_expinv(r) Ad((a^-1 b)^-1).
-template <class G>
-auto between_residual(const liekit::posegraph::Edge<G>& e) {
-  return [z_inv = e.measurement.inverse(), L = e.sqrt_information](
-             const G& a, const G& b, Eigen::Matrix<double, G::Dof, 1>& r, typename G::Jacobian* Ja,
-             typename G::Jacobian* Jb) {
-    const G ab = a.between(b);
-    const typename G::Tangent e = (z_inv * ab).log();
-    r = L * e;
-    if (Ja || Jb) {
-      const typename G::Jacobian LJ = L * G::dr_expinv(e);
-      if (Ja) *Ja = -LJ * ab.inverse().Ad();
-      if (Jb) *Jb = LJ;
-    }
-    return true;
-  };
-}
 
 R1d scalar(double v) {
   return R1d::from_vector(Eigen::Matrix<double, 1, 1>(v));
@@ -51,8 +33,8 @@ struct PoseGraph {
     std::vector<optim::Var<G>> v;
     for (G& xi : x) v.push_back(problem.add_variable(xi));
     for (const auto& e : graph.edges) {
-      problem.add_analytic_residual<G::Dof>(between_residual(e), v[static_cast<std::size_t>(e.i)],
-                                            v[static_cast<std::size_t>(e.j)]);
+      optim::add_relative_pose(problem, v[static_cast<std::size_t>(e.i)],
+                               v[static_cast<std::size_t>(e.j)], e.measurement, e.sqrt_information);
     }
     if (fix_first) problem.set_constant(v[0]);
   }

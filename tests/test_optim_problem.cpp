@@ -8,6 +8,7 @@
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 #include "liekit/optim/problem.hpp"
+#include "liekit/optim/residuals.hpp"
 
 namespace {
 
@@ -154,6 +155,44 @@ TEST(OptimProblem, SolveDenseWritesTheCallersStorage) {
   // relative steps near the end, squared by the quadratic convergence.
   EXPECT_LT(b.rminus(a * z).norm(), 1e-10);
   EXPECT_TRUE(a.coeffs().isApprox(SE3d::Identity().coeffs(), 0.0));  // constant kept exactly
+}
+
+template <class G>
+class ReadyMadeResiduals : public ::testing::Test {};
+using Poses = ::testing::Types<SE3d, SE2d, SO3d, liekit::S3d, liekit::SO2d>;
+TYPED_TEST_SUITE(ReadyMadeResiduals, Poses);
+
+TYPED_TEST(ReadyMadeResiduals, JacobiansMatchNumericalDerivatives) {
+  using G = TypeParam;
+  using Tangent = typename G::Tangent;
+  std::mt19937_64 urbg(8);
+  for (int trial = 0; trial < 10; ++trial) {
+    const G a = G::Random(urbg), b = G::Random(urbg), z = G::Random(urbg);
+    typename G::Jacobian L = G::Jacobian::Random();  // any square root of an information
+    const liekit::optim::RelativePose<G> rel(z, L);
+    const liekit::optim::AbsolutePose<G> abs(z, L);
+    Tangent r;
+    typename G::Jacobian Ja, Jb, Jx;
+    ASSERT_TRUE(rel(a, b, r, &Ja, &Jb));
+    auto rel_of = [&](const G& x, const G& y) {
+      Tangent out;
+      rel(x, y, out, nullptr, nullptr);
+      return out;
+    };
+    EXPECT_TRUE(r.isApprox(L * (z.inverse() * a.inverse() * b).log(), 1e-12));
+    const auto Na = liekit::numerical_jacobian([&](const G& x) { return rel_of(x, b); }, a);
+    const auto Nb = liekit::numerical_jacobian([&](const G& y) { return rel_of(a, y); }, b);
+    EXPECT_LT((Ja - Na).norm(), kNumTol * Na.norm());
+    EXPECT_LT((Jb - Nb).norm(), kNumTol * Nb.norm());
+    ASSERT_TRUE(abs(a, r, &Jx));
+    auto abs_of = [&](const G& x) {
+      Tangent out;
+      abs(x, out, nullptr);
+      return out;
+    };
+    const auto Nx = liekit::numerical_jacobian(abs_of, a);
+    EXPECT_LT((Jx - Nx).norm(), kNumTol * Nx.norm());
+  }
 }
 
 TEST(OptimProblem, FactoriesValidate) {

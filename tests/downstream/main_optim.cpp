@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <liekit/liekit.hpp>
 #include <liekit/optim/lm_sparse.hpp>
+#include <liekit/optim/residuals.hpp>
 #include <vector>
 
 int main() {
@@ -13,16 +14,8 @@ int main() {
   std::vector<liekit::optim::Var<SE2d>> v;
   for (SE2d& xi : x) v.push_back(problem.add_variable(xi));
   problem.set_constant(v[0]);
-  auto between = [step](const SE2d& a, const SE2d& b, Eigen::Vector3d& r, Eigen::Matrix3d* Ja,
-                        Eigen::Matrix3d* Jb) {
-    r = step.between(a.between(b)).log();  // log(Z^-1 a^-1 b)
-    const Eigen::Matrix3d Jl = SE2d::dr_expinv(r);
-    if (Ja) *Ja = -Jl * (a.between(b)).inverse().Ad();
-    if (Jb) *Jb = Jl;
-    return true;
-  };
   for (std::size_t i = 0; i + 1 < x.size(); ++i) {
-    problem.add_analytic_residual<3>(between, v[i], v[i + 1]);
+    liekit::optim::add_relative_pose(problem, v[i], v[i + 1], step);
   }
   const auto summary = liekit::optim::solve_sparse(problem);
   double err = 0.0;
@@ -31,7 +24,8 @@ int main() {
     err = std::max(err, xi.rminus(expected).norm());
     expected = expected * step;
   }
-  if (!summary.converged() || !(err < 1e-8)) {
+  // Default tolerances (Ceres'): the xtol test stops before a step below 1e-8 (|x| + 1e-8).
+  if (!summary.converged() || !(err < 1e-6)) {
     std::fprintf(stderr, "downstream optim FAILED: %s, error %g\n", summary.message.c_str(), err);
     return 1;
   }
