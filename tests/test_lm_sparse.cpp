@@ -180,29 +180,28 @@ TEST(LmSparse, RankDeficientSystemRejectsStepsInsteadOfFailing) {
   EXPECT_NEAR(a.coeffs()(0) + b.coeffs()(0), 1.0, 1e-12);
 }
 
-// r = atan(x - 3): from x = 0 the Gauss-Newton step lands at 12.5, where this residual is NaN
-// (or fails) beyond x = 6; the solver must shrink its region and still reach x = 3.
+// r = atan(x - 3): from x = 0 the Gauss-Newton step lands at 12.5, where this residual is NaN,
+// fails, or has a NaN Jacobian beyond x = 6; the solver must shrink its region and reach x = 3.
+enum class Bad { NanResidual, Failure, NanJacobian };
 struct Atan {
-  bool fail_instead_of_nan = false;
+  Bad bad = Bad::NanResidual;
   bool operator()(const R1d& x, Eigen::Matrix<double, 1, 1>& r,
                   Eigen::Matrix<double, 1, 1>* J) const {
-    const double v = x.coeffs()(0);
-    if (v > 6.0) {
-      if (fail_instead_of_nan) return false;
-      r(0) = std::numeric_limits<double>::quiet_NaN();
-    } else {
-      r(0) = std::atan(v - 3.0);
-    }
-    if (J) (*J)(0) = 1.0 / (1.0 + (v - 3.0) * (v - 3.0));
+    const double v = x.coeffs()(0), nan = std::numeric_limits<double>::quiet_NaN();
+    const bool beyond = v > 6.0;
+    if (beyond && bad == Bad::Failure) return false;
+    r(0) = beyond && bad == Bad::NanResidual ? nan : std::atan(v - 3.0);
+    if (J) (*J)(0) = beyond && bad == Bad::NanJacobian ? nan : 1.0 / (1.0 + (v - 3.0) * (v - 3.0));
     return true;
   }
 };
 
 TEST(LmSparse, NonFiniteOrFailedTrialPointsShrinkTheRegion) {
-  for (const bool fail : {false, true}) {
+  for (const Bad bad : {Bad::NanResidual, Bad::Failure, Bad::NanJacobian}) {
+    SCOPED_TRACE(static_cast<int>(bad));
     R1d x = scalar(0.0);
     optim::Problem problem;
-    problem.add_analytic_residual<1>(Atan{fail}, problem.add_variable(x));
+    problem.add_analytic_residual<1>(Atan{bad}, problem.add_variable(x));
     const auto s = optim::solve_sparse(problem, tight_sparse());
     ASSERT_TRUE(s.converged()) << s.message;
     EXPECT_GT(s.num_rejected_steps, 0);
@@ -221,9 +220,17 @@ TEST(LmSparse, NonFiniteStartIsReportedAndNothingChanges) {
 
   R1d y = scalar(7.0);
   optim::Problem failing;
-  failing.add_analytic_residual<1>(Atan{true}, failing.add_variable(y));
+  failing.add_analytic_residual<1>(Atan{Bad::Failure}, failing.add_variable(y));
   EXPECT_EQ(optim::solve_sparse(failing).termination, optim::TerminationReason::UserFailure);
   EXPECT_EQ(y.coeffs()(0), 7.0);
+
+  R1d w = scalar(7.0);
+  optim::Problem nan_jacobian;
+  nan_jacobian.add_analytic_residual<1>(Atan{Bad::NanJacobian}, nan_jacobian.add_variable(w));
+  const auto sj = optim::solve_sparse(nan_jacobian);
+  EXPECT_EQ(sj.termination, optim::TerminationReason::NonFiniteAtStart);
+  EXPECT_NE(sj.message.find("Jacobian"), std::string::npos) << sj.message;
+  EXPECT_EQ(w.coeffs()(0), 7.0);
 }
 
 TEST(LmSparse, IterationCapAndOptionChecks) {
