@@ -9,16 +9,19 @@ include(GoogleTest)
 set(LIEKIT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the shared test data (tests needing it skip when it is missing)")
 
-# liekit_add_test(<name> [GMOCK] [LIBRARIES <lib>...])
-#   Builds tests/<name>.cpp against liekit::liekit and GTest::gtest_main (and
+# liekit_add_test(<name> [GMOCK] [SOURCE <file>] [LIBRARIES <lib>...])
+#   Builds tests/<name>.cpp (or SOURCE) against liekit::liekit and GTest::gtest_main (and
 #   GTest::gmock with GMOCK), and registers each gtest case with CTest.
 function(liekit_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "GMOCK" "" "LIBRARIES")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "GMOCK" "SOURCE" "LIBRARIES")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "liekit_add_test(${name}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
   endif()
+  if(NOT arg_SOURCE)
+    set(arg_SOURCE ${name}.cpp)
+  endif()
 
-  add_executable(${name} ${name}.cpp)
+  add_executable(${name} ${arg_SOURCE})
   target_link_libraries(${name} PRIVATE liekit::liekit GTest::gtest_main ${arg_LIBRARIES})
   if(arg_GMOCK)
     target_link_libraries(${name} PRIVATE GTest::gmock)
@@ -61,6 +64,10 @@ liekit_add_test_if_present(test_lm_dense)
 if(TARGET liekit::ceres)
   liekit_add_test_if_present(test_optim_problem LIBRARIES liekit::optim liekit::ceres)
   liekit_add_test_if_present(test_lm_sparse LIBRARIES liekit::optim liekit::ceres)
+  # The same tests on the Eigen SimplicialLDLT fallback, as built without SuiteSparse.
+  if(TARGET test_lm_sparse AND LIEKIT_OPTIM_CHOLMOD)
+    liekit_add_test(test_lm_sparse_eigen SOURCE test_lm_sparse.cpp LIBRARIES liekit::ceres)
+  endif()
   liekit_add_test_if_present(test_optim_groups LIBRARIES liekit::optim liekit::ceres)
   liekit_add_test_if_present(test_covariance LIBRARIES liekit::optim liekit::ceres)
   liekit_add_test_if_present(test_nist_solve LIBRARIES liekit::optim liekit::ceres)

@@ -253,6 +253,12 @@ TEST(LmSparse, IterationCapAndOptionChecks) {
   bad.linear_solver = optim::SparseLinearSolver::EigenLDLT;
   bad.ordering = optim::SparseOrdering::Metis;
   EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+  if (!optim::has_cholmod()) {
+    bad = optim::SparseOptions();
+    bad.linear_solver = optim::SparseLinearSolver::Cholmod;
+    EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+    EXPECT_EQ(optim::SparseOptions().linear_solver, optim::SparseLinearSolver::EigenLDLT);
+  }
   optim::Problem empty;
   EXPECT_THROW(optim::solve_sparse(empty), std::invalid_argument);
 }
