@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -137,6 +138,67 @@ TEST(LmSparse, BackendsAndOrderingsAgree) {
     EXPECT_EQ(s.iterations, s0.iterations);
     EXPECT_NEAR(s.final_cost, s0.final_cost, 1e-10 * s0.final_cost);
     EXPECT_LT(max_pose_difference(pg.x, reference.x), 1e-7);
+  }
+}
+
+// The backends on their own: solves against a dense LLT, and detection of matrices that are not
+// positive definite (an LDL^T of an indefinite matrix can exist; it must still be refused).
+TEST(LmSparse, CholeskyBackendsSolveAndRefuseIndefiniteMatrices) {
+  struct Variant {
+    optim::SparseLinearSolver solver;
+    optim::SparseOrdering ordering;
+    bool supernodal;
+  };
+  std::vector<Variant> variants{
+      {optim::SparseLinearSolver::EigenLDLT, optim::SparseOrdering::Amd, true}};
+  if (optim::has_cholmod()) {
+    variants.push_back({optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, true});
+    variants.push_back({optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, false});
+    variants.push_back({optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Metis, true});
+  }
+  // A banded SPD matrix (n = 40, bandwidth 3), upper triangle in compressed columns.
+  const int n = 40;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  std::mt19937_64 urbg(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < n; ++i) {
+    for (int j = i; j < std::min(n, i + 4); ++j) A(i, j) = A(j, i) = u(urbg);
+    A(i, i) = 8.0 + u(urbg);  // diagonally dominant: positive definite
+  }
+  auto upper = [n](const Eigen::MatrixXd& M, std::vector<int>& p, std::vector<int>& idx,
+                   std::vector<double>& val) {
+    p.assign(1, 0);
+    idx.clear();
+    val.clear();
+    for (int c = 0; c < n; ++c) {
+      for (int r = std::max(0, c - 3); r <= c; ++r) {
+        idx.push_back(r);
+        val.push_back(M(r, c));
+      }
+      p.push_back(static_cast<int>(idx.size()));
+    }
+  };
+  std::vector<int> p, idx;
+  std::vector<double> val;
+  upper(A, p, idx, val);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, 3);
+  const Eigen::MatrixXd X_ref = A.llt().solve(B);
+  Eigen::MatrixXd A_indefinite = A;
+  A_indefinite(n / 2, n / 2) = -8.0;
+  std::vector<double> val_indefinite;
+  upper(A_indefinite, p, idx, val_indefinite);
+  for (const Variant& v : variants) {
+    const auto chol = optim::sparse_detail::make_cholesky(v.solver, v.ordering, v.supernodal);
+    SCOPED_TRACE(chol->name());
+    ASSERT_TRUE(chol->analyze(n, p.data(), idx.data()));
+    ASSERT_TRUE(chol->factorize(val.data()));
+    Eigen::MatrixXd X = B;
+    ASSERT_TRUE(chol->solve(X));
+    // cond(A) ~ 10: the solve is exact to a few eps
+    EXPECT_LT((X - X_ref).norm(), 1e-13 * X_ref.norm());
+    EXPECT_GT(chol->rcond(), 0.01);
+    EXPECT_FALSE(chol->factorize(val_indefinite.data()));
+    ASSERT_TRUE(chol->factorize(val.data()));  // and it recovers with the next matrix
   }
 }
 

@@ -320,7 +320,6 @@ class Cholmod final : public Cholesky {
     cholmod_start(&common_);
     common_.print = 0;  // failures are reported through the return values, not stdout
     common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
-    common_.final_ll = 1;  // simplicial: LL^T, so a failed pivot means "not positive definite"
     common_.nmethods = 1;
     common_.method[0].ordering = ordering == SparseOrdering::Metis ? CHOLMOD_METIS : CHOLMOD_AMD;
     common_.postorder = 1;
@@ -360,7 +359,16 @@ class Cholmod final : public Cholesky {
     A_.x = const_cast<double*>(values);
     const int ok = cholmod_factorize(&A_, factor_, &common_);
     A_.x = nullptr;
-    return ok != 0 && common_.status == CHOLMOD_OK && factor_->minor == factor_->n;
+    if (ok == 0 || common_.status != CHOLMOD_OK || factor_->minor != factor_->n) return false;
+    if (factor_->is_super || factor_->is_ll) return true;  // LL^T stops at a non-positive pivot
+    // Simplicial LDL^T also succeeds on some indefinite matrices: D (the first entry of each
+    // column of the factor) must be positive.
+    const auto* p = static_cast<const int*>(factor_->p);
+    const auto* x = static_cast<const double*>(factor_->x);
+    for (std::size_t j = 0; j < factor_->n; ++j) {
+      if (!(x[p[j]] > 0.0)) return false;
+    }
+    return true;
   }
   bool solve(Eigen::MatrixXd& B) override {
     cholmod_dense b{};
