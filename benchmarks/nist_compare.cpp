@@ -77,6 +77,7 @@
 #include <vector>
 
 #include "liekit/optim/lm_dense.hpp"
+#include "nist/lm.hpp"
 #include "nist/nist.hpp"
 
 #ifndef LIEKIT_NIST_DIR
@@ -102,45 +103,11 @@ constexpr std::array<const char*, kNumSolvers> kSolverNames = {"liekit", "tiny",
 
 // ---- liekit ------------------------------------------------------------------------------------
 
-// As nist_lm: tolerances at the resolution of double.
-liekit::optim::Options liekit_options(int num_params) {
-  liekit::optim::Options o;
-  o.ftol = 1e-15;
-  o.xtol = 1e-15;
-  o.gtol = 0.0;
-  o.max_evaluations = 1000 * (num_params + 1);
-  return o;
-}
-
 template <class M>
 Outcome solve_liekit(const Problem& p, const Eigen::VectorXd& start) {
-  constexpr int N = M::NumParams;
-  using Jet = ceres::Jet<double, N>;
-  liekit::optim::DenseProblem<Eigen::VectorXd> problem;
-  problem.num_residuals = static_cast<int>(p.num_observations());
-  problem.tangent_dim = N;
-  problem.evaluate = [&p](const Eigen::VectorXd& b, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
-    if (J == nullptr) {
-      for (Eigen::Index i = 0; i < p.num_observations(); ++i) {
-        r(i) = liekit::nist::residual<M>(b.data(), p, i);
-      }
-      return true;
-    }
-    Jet bj[N];
-    for (int k = 0; k < N; ++k) bj[k] = Jet(b(k), k);
-    for (Eigen::Index i = 0; i < p.num_observations(); ++i) {
-      const Jet ri = liekit::nist::residual<M>(bj, p, i);
-      r(i) = ri.a;
-      J->row(i) = ri.v.transpose();
-    }
-    return true;
-  };
-  problem.plus = [](const Eigen::VectorXd& b, const Eigen::VectorXd& d) -> Eigen::VectorXd {
-    return b + d;
-  };
-  problem.coordinates = [](const Eigen::VectorXd& b) { return b; };
-
-  const auto result = liekit::optim::solve(problem, start, liekit_options(N));
+  const auto problem = liekit::nist::dense_problem<M>(p);
+  const auto result =
+      liekit::optim::solve(problem, start, liekit::nist::solver_options(M::NumParams));
   Outcome out;
   out.params = result.x;
   out.iterations = result.summary.num_residual_evaluations - 1;

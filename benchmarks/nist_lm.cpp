@@ -11,14 +11,13 @@
 // with %.17g.  Then "N passed, M failed" (pass: L >= 6) and exit status 0.  A file that cannot be
 // read, or whose model is unknown, is reported on stderr (naming the file line or the model) and
 // makes the exit status 1 after the remaining files are solved.
-#include <ceres/jet.h>
-
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include "liekit/optim/lm_dense.hpp"
+#include "nist/lm.hpp"
 #include "nist/nist.hpp"
 
 namespace {
@@ -31,45 +30,12 @@ struct Outcome {
   double seconds = 0;
 };
 
-// Tolerances at the resolution of double: the tests then stop on lmder's "cannot be improved"
-// reasons (FtolTooSmall / XtolTooSmall), which is what certified values need.
-liekit::optim::Options solver_options(int num_params) {
-  liekit::optim::Options o;
-  o.ftol = 1e-15;
-  o.xtol = 1e-15;
-  o.gtol = 0.0;
-  o.max_evaluations = 1000 * (num_params + 1);
-  return o;
-}
-
 template <class M>
 Outcome solve(const Problem& p, const Eigen::VectorXd& start) {
-  constexpr int N = M::NumParams;
-  using Jet = ceres::Jet<double, N>;
-  liekit::optim::DenseProblem<Eigen::VectorXd> problem;
-  problem.num_residuals = static_cast<int>(p.num_observations());
-  problem.tangent_dim = N;
-  problem.evaluate = [&p](const Eigen::VectorXd& b, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
-    Jet bj[N];
-    for (int k = 0; k < N; ++k) bj[k] = Jet(b(k), k);
-    for (Eigen::Index i = 0; i < p.num_observations(); ++i) {
-      if (J == nullptr) {
-        r(i) = liekit::nist::residual<M>(b.data(), p, i);
-        continue;
-      }
-      const Jet ri = liekit::nist::residual<M>(bj, p, i);
-      r(i) = ri.a;
-      J->row(i) = ri.v.transpose();
-    }
-    return true;
-  };
-  problem.plus = [](const Eigen::VectorXd& b, const Eigen::VectorXd& d) -> Eigen::VectorXd {
-    return b + d;
-  };
-  problem.coordinates = [](const Eigen::VectorXd& b) { return b; };
-
+  const auto problem = liekit::nist::dense_problem<M>(p);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto result = liekit::optim::solve(problem, start, solver_options(N));
+  const auto result =
+      liekit::optim::solve(problem, start, liekit::nist::solver_options(M::NumParams));
   const auto t1 = std::chrono::steady_clock::now();
   return {result.x, result.summary.iterations, std::chrono::duration<double>(t1 - t0).count()};
 }

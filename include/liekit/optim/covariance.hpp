@@ -88,6 +88,12 @@ class Covariance {
     return false;
   }
 
+  // Diagonal blocks are symmetric up to rounding (separate solves, V diag V^T): made exact.
+  void store(int a, int b, Eigen::MatrixXd block) {
+    if (a == b) block = (0.5 * (block + block.transpose())).eval();
+    blocks_[{a, b}] = std::move(block);
+  }
+
   bool compute_dense(Evaluator& e, const std::vector<std::pair<int, int>>& pairs) {
     Eigen::VectorXd r;
     Eigen::MatrixXd J;
@@ -114,8 +120,9 @@ class Covariance {
         eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
     const Problem& p = e.problem();
     for (const auto& [a, b] : pairs) {
-      blocks_[{a, b}] = C.block(e.tangent_offset(a), e.tangent_offset(b),
-                                p.variable(a).tangent_size, p.variable(b).tangent_size);
+      store(a, b,
+            C.block(e.tangent_offset(a), e.tangent_offset(b), p.variable(a).tangent_size,
+                    p.variable(b).tangent_size));
     }
     return true;
   }
@@ -151,7 +158,7 @@ class Covariance {
       columns.emplace(b, std::move(X));
     }
     for (const auto& [a, b] : pairs) {
-      blocks_[{a, b}] = columns.at(b).middleRows(e.tangent_offset(a), p.variable(a).tangent_size);
+      store(a, b, columns.at(b).middleRows(e.tangent_offset(a), p.variable(a).tangent_size));
     }
     return true;
   }
