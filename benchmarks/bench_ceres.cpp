@@ -19,29 +19,15 @@
 #include <memory>
 #include <vector>
 
+#include "graphs.hpp"
 #include "liekit/ceres.hpp"
-#include "liekit/posegraph/synthetic.hpp"
 
 namespace {
 
 using liekit::SE3d;
 using Block = Eigen::Matrix<double, 7, 1>;
 
-// Graph 0: a loop closure at every pose one lap back (974 residual blocks, more fill-in in the
-// factorization); graph 1: closures at 20 % of the poses (593 blocks), closer to recorded data
-// such as sphere2500, where the linear solver weighs less.
-const liekit::posegraph::Graph<SE3d>& graph(int which = 0) {
-  static const auto make = [](double fraction) {
-    liekit::posegraph::SyntheticOptions opt;
-    opt.num_poses = 500;
-    opt.poses_per_lap = 25;
-    opt.loop_closure_fraction = fraction;
-    opt.seed = 3;
-    return liekit::posegraph::make_synthetic_graph<SE3d>(opt);
-  };
-  static const liekit::posegraph::Graph<SE3d> graphs[] = {make(1.0), make(0.2)};
-  return graphs[which];
-}
+using liekit_bench::graph;
 
 enum class Path { kCeres, kLiekit };
 

@@ -11,8 +11,8 @@
 // cost_rel_diff, the relative difference of the final cost to Ceres' (both reach the minimum:
 // it should stay below 1e-9).  Report times as ratios to the ceres line of the same graph.
 //
-// Graphs as in bench_ceres: 500 poses, 25 per lap; 0: a closure at every pose one lap back,
-// 1: closures at 20 % of the poses.
+// Graphs: benchmarks/graphs.hpp (bench_ceres' two: 500 poses, 25 per lap; 0: a closure at every
+// pose one lap back, 1: closures at 20 % of the poses).
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
 
@@ -20,28 +20,17 @@
 #include <memory>
 #include <vector>
 
+#include "graphs.hpp"
 #include "liekit/ceres.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/residuals.hpp"
-#include "liekit/posegraph/synthetic.hpp"
 
 namespace {
 
 using liekit::SE3d;
 namespace optim = liekit::optim;
 
-const liekit::posegraph::Graph<SE3d>& graph(int which) {
-  static const auto make = [](double fraction) {
-    liekit::posegraph::SyntheticOptions opt;
-    opt.num_poses = 500;
-    opt.poses_per_lap = 25;
-    opt.loop_closure_fraction = fraction;
-    opt.seed = 3;
-    return liekit::posegraph::make_synthetic_graph<SE3d>(opt);
-  };
-  static const liekit::posegraph::Graph<SE3d> graphs[] = {make(1.0), make(0.2)};
-  return graphs[which];
-}
+using liekit_bench::graph;
 
 constexpr double kTolerance = 1e-14;
 constexpr int kMaxIterations = 100;
