@@ -79,6 +79,6 @@ endif()
 if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_lm_sparse.cpp")
   liekit_add_benchmark(bench_lm_sparse LIBRARIES liekit::ceres liekit::optim)
   add_test(NAME bench_lm_sparse_smoke
-    COMMAND bench_lm_sparse --benchmark_min_time=0.001 --benchmark_filter=/1$)
+    COMMAND bench_lm_sparse --benchmark_min_time=0.001 --benchmark_filter=/1/)
   set_tests_properties(bench_lm_sparse_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
