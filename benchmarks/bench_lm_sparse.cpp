@@ -3,8 +3,9 @@
 //   ceres            ceres::Solve, LEVENBERG_MARQUARDT + SPARSE_NORMAL_CHOLESKY (SuiteSparse),
 //                    CeresManifold<SE3d> and the analytic RelativePoseCost (the fastest Ceres
 //                    path liekit offers, see bench_ceres);
-//   liekit/<backend> optim::solve_sparse with the analytic RelativePose residual, CHOLMOD
-//                    supernodal with AMD or METIS, CHOLMOD simplicial, Eigen SimplicialLDLT.
+//   liekit/<backend> optim::solve_sparse with the analytic RelativePose residual, and
+//                    CHOLMOD's own choice (Auto, the default), supernodal with AMD or METIS,
+//                    simplicial, Eigen SimplicialLDLT.
 // Same tolerances on both sides (1e-14, at most 100 iterations), one thread; each timed solve
 // includes building its problem (both sides).  Counters: the
 // final cost, the iterations (liekit: accepted steps; Ceres: iterations incl. rejected) and
@@ -86,7 +87,7 @@ void ceres_lm(benchmark::State& state) {
   state.counters["iterations"] = run.iterations;
 }
 
-enum class Backend { CholmodAmd, CholmodMetis, CholmodSimplicial, Eigen };
+enum class Backend { CholmodAuto, CholmodAmd, CholmodMetis, CholmodSimplicial, Eigen };
 
 void liekit_lm(benchmark::State& state, Backend backend) {
   const auto& g = graph(static_cast<int>(state.range(0)));
@@ -102,7 +103,10 @@ void liekit_lm(benchmark::State& state, Backend backend) {
     o.linear_solver = optim::SparseLinearSolver::Cholmod;
     o.ordering = backend == Backend::CholmodMetis ? optim::SparseOrdering::Metis
                                                   : optim::SparseOrdering::Amd;
-    o.supernodal = backend != Backend::CholmodSimplicial;
+    o.factorization = backend == Backend::CholmodSimplicial
+                          ? optim::CholmodFactorization::Simplicial
+                      : backend == Backend::CholmodAuto ? optim::CholmodFactorization::Auto
+                                                        : optim::CholmodFactorization::Supernodal;
   }
   optim::SparseSummary s;
   for (auto _ : state) s = solve_liekit(g, o);
@@ -115,6 +119,11 @@ void liekit_lm(benchmark::State& state, Backend backend) {
 
 // Wall time: CHOLMOD's supernodal factorization calls BLAS, which may run threads.
 BENCHMARK(ceres_lm)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(liekit_lm, cholmod_auto, Backend::CholmodAuto)
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(liekit_lm, cholmod_amd, Backend::CholmodAmd)
     ->Arg(0)
     ->Arg(1)

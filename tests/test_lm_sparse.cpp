@@ -20,6 +20,9 @@ using liekit::R1d;
 using liekit::SE2d;
 using liekit::SE3d;
 namespace optim = liekit::optim;
+using Solver = optim::SparseLinearSolver;
+using Ordering = optim::SparseOrdering;
+using Factorization = optim::CholmodFactorization;
 
 R1d scalar(double v) {
   return R1d::from_vector(Eigen::Matrix<double, 1, 1>(v));
@@ -112,19 +115,18 @@ TEST(LmSparse, ResultIsStationary) {
 TEST(LmSparse, BackendsAndOrderingsAgree) {
   const auto g = graph<SE3d>(60, 11);
   std::vector<optim::SparseOptions> variants;
-  auto add = [&](optim::SparseLinearSolver solver, optim::SparseOrdering ordering,
-                 bool supernodal) {
+  auto add = [&](Solver solver, Ordering ordering, Factorization factorization) {
     optim::SparseOptions o = tight_sparse();
     o.linear_solver = solver;
     o.ordering = ordering;
-    o.supernodal = supernodal;
+    o.factorization = factorization;
     variants.push_back(o);
   };
-  add(optim::SparseLinearSolver::EigenLDLT, optim::SparseOrdering::Amd, true);
+  add(Solver::EigenLDLT, Ordering::Amd, Factorization::Auto);
   if (optim::has_cholmod()) {
-    add(optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, true);
-    add(optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, false);
-    add(optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Metis, true);
+    add(Solver::Cholmod, Ordering::Amd, Factorization::Supernodal);
+    add(Solver::Cholmod, Ordering::Amd, Factorization::Simplicial);
+    add(Solver::Cholmod, Ordering::Metis, Factorization::Auto);
   }
   PoseGraph<SE3d> reference(g, true);
   const optim::SparseSummary s0 = optim::solve_sparse(reference.problem, variants[0]);
@@ -134,8 +136,9 @@ TEST(LmSparse, BackendsAndOrderingsAgree) {
     const optim::SparseSummary s = optim::solve_sparse(pg.problem, variants[k]);
     SCOPED_TRACE(s.linear_solver);
     ASSERT_TRUE(s.converged()) << s.message;
-    // Same iteration, different rounding of the factorization: same path, same minimum.
-    EXPECT_EQ(s.iterations, s0.iterations);
+    // Same iteration, different rounding of the factorization: the same path to the same
+    // minimum; the last step may differ by one (ftol = 1e-14 is decided in the last bits).
+    EXPECT_NEAR(s.iterations, s0.iterations, 1);
     EXPECT_NEAR(s.final_cost, s0.final_cost, 1e-10 * s0.final_cost);
     EXPECT_LT(max_pose_difference(pg.x, reference.x), 1e-7);
   }
@@ -145,16 +148,15 @@ TEST(LmSparse, BackendsAndOrderingsAgree) {
 // positive definite (an LDL^T of an indefinite matrix can exist; it must still be refused).
 TEST(LmSparse, CholeskyBackendsSolveAndRefuseIndefiniteMatrices) {
   struct Variant {
-    optim::SparseLinearSolver solver;
-    optim::SparseOrdering ordering;
-    bool supernodal;
+    Solver solver;
+    Ordering ordering;
+    Factorization factorization;
   };
-  std::vector<Variant> variants{
-      {optim::SparseLinearSolver::EigenLDLT, optim::SparseOrdering::Amd, true}};
+  std::vector<Variant> variants{{Solver::EigenLDLT, Ordering::Amd, Factorization::Auto}};
   if (optim::has_cholmod()) {
-    variants.push_back({optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, true});
-    variants.push_back({optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Amd, false});
-    variants.push_back({optim::SparseLinearSolver::Cholmod, optim::SparseOrdering::Metis, true});
+    variants.push_back({Solver::Cholmod, Ordering::Amd, Factorization::Supernodal});
+    variants.push_back({Solver::Cholmod, Ordering::Amd, Factorization::Simplicial});
+    variants.push_back({Solver::Cholmod, Ordering::Metis, Factorization::Auto});
   }
   // A banded SPD matrix (n = 40, bandwidth 3), upper triangle in compressed columns.
   const int n = 40;
@@ -188,7 +190,7 @@ TEST(LmSparse, CholeskyBackendsSolveAndRefuseIndefiniteMatrices) {
   std::vector<double> val_indefinite;
   upper(A_indefinite, p, idx, val_indefinite);
   for (const Variant& v : variants) {
-    const auto chol = optim::sparse_detail::make_cholesky(v.solver, v.ordering, v.supernodal);
+    const auto chol = optim::sparse_detail::make_cholesky(v.solver, v.ordering, v.factorization);
     SCOPED_TRACE(chol->name());
     ASSERT_TRUE(chol->analyze(n, p.data(), idx.data()));
     ASSERT_TRUE(chol->factorize(val.data()));
@@ -312,14 +314,14 @@ TEST(LmSparse, IterationCapAndOptionChecks) {
   bad.ftol = -1;
   EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
   bad = optim::SparseOptions();
-  bad.linear_solver = optim::SparseLinearSolver::EigenLDLT;
-  bad.ordering = optim::SparseOrdering::Metis;
+  bad.linear_solver = Solver::EigenLDLT;
+  bad.ordering = Ordering::Metis;
   EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
   if (!optim::has_cholmod()) {
     bad = optim::SparseOptions();
-    bad.linear_solver = optim::SparseLinearSolver::Cholmod;
+    bad.linear_solver = Solver::Cholmod;
     EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
-    EXPECT_EQ(optim::SparseOptions().linear_solver, optim::SparseLinearSolver::EigenLDLT);
+    EXPECT_EQ(optim::SparseOptions().linear_solver, Solver::EigenLDLT);
   }
   optim::Problem empty;
   EXPECT_THROW(optim::solve_sparse(empty), std::invalid_argument);

@@ -134,8 +134,8 @@ class Covariance {
     if (!r.allFinite() || !normal.gradient().allFinite()) {
       return fail("non-finite residual or Jacobian");
     }
-    const auto cholesky =
-        sparse_detail::make_cholesky(options_.linear_solver, options_.ordering, true);
+    const auto cholesky = sparse_detail::make_cholesky(options_.linear_solver, options_.ordering,
+                                                       CholmodFactorization::Auto);
     if (!cholesky->analyze(normal.size(), normal.col_ptr().data(), normal.row_idx().data())) {
       return fail("symbolic factorization failed");
     }

@@ -54,6 +54,9 @@ enum class SparseLinearSolver {
   EigenLDLT,  // Eigen::SimplicialLDLT, AMD ordering
 };
 enum class SparseOrdering { Amd, Metis };  // Metis: CHOLMOD only
+// CHOLMOD's factorization: Auto lets CHOLMOD choose, supernodal when the factor is dense enough
+// (flops / nnz(L) >= 40) for its BLAS-3 kernels to pay, simplicial otherwise (as Ceres does).
+enum class CholmodFactorization { Auto, Supernodal, Simplicial };
 
 constexpr bool has_cholmod() {
   return LIEKIT_OPTIM_CHOLMOD == 1;
@@ -78,7 +81,7 @@ struct SparseOptions {
   SparseLinearSolver linear_solver =
       has_cholmod() ? SparseLinearSolver::Cholmod : SparseLinearSolver::EigenLDLT;
   SparseOrdering ordering = SparseOrdering::Amd;
-  bool supernodal = true;  // CHOLMOD: supernodal (true) or simplicial LL^T
+  CholmodFactorization factorization = CholmodFactorization::Auto;  // CHOLMOD only
 };
 
 struct SparseSummary : Summary {
@@ -317,10 +320,12 @@ class EigenLdlt final : public Cholesky {
 #if LIEKIT_OPTIM_CHOLMOD
 class Cholmod final : public Cholesky {
  public:
-  Cholmod(SparseOrdering ordering, bool supernodal) : ordering_(ordering) {
+  Cholmod(SparseOrdering ordering, CholmodFactorization factorization) : ordering_(ordering) {
     cholmod_start(&common_);
     common_.print = 0;  // failures are reported through the return values, not stdout
-    common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+    common_.supernodal = factorization == CholmodFactorization::Supernodal   ? CHOLMOD_SUPERNODAL
+                         : factorization == CholmodFactorization::Simplicial ? CHOLMOD_SIMPLICIAL
+                                                                             : CHOLMOD_AUTO;
     common_.nmethods = 1;
     common_.method[0].ordering = ordering == SparseOrdering::Metis ? CHOLMOD_METIS : CHOLMOD_AMD;
     common_.postorder = 1;
@@ -389,8 +394,10 @@ class Cholmod final : public Cholesky {
   double rcond() const override { return cholmod_rcond(factor_, &common_); }
   std::string name() const override {
     return std::string("CHOLMOD ") +
-           (common_.supernodal == CHOLMOD_SUPERNODAL ? "supernodal" : "simplicial") + " (" +
-           (ordering_ == SparseOrdering::Metis ? "METIS" : "AMD") + ")";
+           (factor_ == nullptr  ? "(not analyzed)"
+            : factor_->is_super ? "supernodal"
+                                : "simplicial") +
+           " (" + (ordering_ == SparseOrdering::Metis ? "METIS" : "AMD") + ")";
   }
 
  private:
@@ -402,11 +409,13 @@ class Cholmod final : public Cholesky {
 #endif
 
 inline std::unique_ptr<Cholesky> make_cholesky(SparseLinearSolver solver, SparseOrdering ordering,
-                                               bool supernodal) {
+                                               CholmodFactorization factorization) {
 #if LIEKIT_OPTIM_CHOLMOD
-  if (solver == SparseLinearSolver::Cholmod) return std::make_unique<Cholmod>(ordering, supernodal);
+  if (solver == SparseLinearSolver::Cholmod) {
+    return std::make_unique<Cholmod>(ordering, factorization);
+  }
 #else
-  (void)supernodal;
+  (void)factorization;
   liekit::detail::require(solver != SparseLinearSolver::Cholmod, "optim::lm_sparse",
                           "CHOLMOD requested but liekit was built without SuiteSparse "
                           "(define LIEKIT_HAS_CHOLMOD and link CHOLMOD)");
@@ -446,7 +455,7 @@ inline SparseSummary solve_sparse(Problem& problem,
   sparse_detail::NormalEquations normal(evaluator);
   const int n = normal.size();
   const auto cholesky =
-      sparse_detail::make_cholesky(options.linear_solver, options.ordering, options.supernodal);
+      sparse_detail::make_cholesky(options.linear_solver, options.ordering, options.factorization);
   auto finish = [&](TerminationReason reason, std::string message, double cost) {
     summary.termination = reason;
     summary.message = std::move(message);
