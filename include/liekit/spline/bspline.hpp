@@ -1,0 +1,358 @@
+// Cumulative B-splines on Lie groups (reference notes chapter 19; Kim, Kim and Shin, "A general
+// construction scheme for unit quaternion curves with simple high order derivatives",
+// SIGGRAPH 1995; Sommer et al., "Efficient derivative computation for cumulative B-splines on Lie
+// groups", CVPR 2020).
+//
+// Degree K (K = 3: cubic), n control points x_0 .. x_{n-1} and the knots tau_0 .. tau_{n+K}; on
+// the segment [tau_i, tau_{i+1}) (K <= i < n) the spline reads the K + 1 control points
+// x_{i-K} .. x_i:
+//
+//     x(t) = x_{i-K} prod_{j=1..K} exp(b_j(t) v_j),   v_j = log(x_{i-K+j-1}^-1 x_{i-K+j})   (19.20)
+//
+// with b_j the cumulative basis functions, sum of the classical B_{l,K} for l >= i-K+j (19.21).
+// On Rn this is exactly the classical B-spline sum_i x_i B_{i,K}(t).  The basis polynomials of a
+// segment, in u = (t - tau_i) / (tau_{i+1} - tau_i), come from the Cox-de Boor recursion written
+// on their coefficients (19.32)-(19.35): a (K+1) x (K+1) matrix per segment, the same constant
+// matrix for uniform knots (19.37), computed at compile time.
+//
+// Derivatives are in the body frame (right, d^r, (19.26)): vel = x^-1 dx/dt as a tangent; the
+// world-frame velocity is x.Ad() * vel (19.27).  acc and jerk are d/dt of vel and of acc (19.29 and
+// its derivative).  Jacobians with respect to the K + 1 active control points are right
+// Jacobians: d/d(delta) of f(.., x_m exp(delta), ..) (-) f at delta = 0, for f = x(t) (read on the
+// right), vel and acc; they are propagated forward through the product with the exp, Ad and
+// dr_exp of each factor computed once (see eval()).
+//
+// Outside [t_min(), t_max()] t is clamped to the interval: the value and derivatives are those at
+// the nearer end.  A NaN t gives a NaN element (and NaN derivatives).  Nothing here allocates
+// after construction; the v_j of all control points are computed once at construction.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "../lie_group_base.hpp"
+
+namespace liekit {
+
+namespace spline_detail {
+
+// The cumulative basis of one segment as polynomial coefficients: b_a(u) = sum_l M[l][a] u^l,
+// a = 0..K (b_0 = 1).  tau are the 2K + 2 knots around the segment [tau[K], tau[K+1]].  Cox-de
+// Boor: B_{a,d} = w_{a,d} B_{a,d-1} + (1 - w_{a+1,d}) B_{a+1,d-1}, w_{a,d} = (t - tau_a) /
+// (tau_{a+d} - tau_a) = beta + gamma u (0 for repeated knots).
+template <int K>
+using Matrix = std::array<std::array<double, K + 1>, K + 1>;  // [power l][function a]
+
+template <int K>
+constexpr Matrix<K> cumulative_basis(const std::array<double, 2 * K + 2>& tau) {
+  const double h = tau[K + 1] - tau[K];
+  // c[a][l]: coefficient of u^l of the degree-d function a (support [tau_a, tau_{a+d+1}]).
+  std::array<std::array<double, K + 1>, K + 2> c{};
+  c[K][0] = 1.0;  // degree 0: the indicator of the segment
+  for (int d = 1; d <= K; ++d) {
+    std::array<std::array<double, K + 1>, K + 2> next{};
+    for (int a = K - d; a <= K; ++a) {
+      const double den0 = tau[a + d] - tau[a], den1 = tau[a + d + 1] - tau[a + 1];
+      const double beta0 = den0 > 0 ? (tau[K] - tau[a]) / den0 : 0.0;
+      const double gamma0 = den0 > 0 ? h / den0 : 0.0;
+      const double beta1 = den1 > 0 ? (tau[K] - tau[a + 1]) / den1 : 0.0;
+      const double gamma1 = den1 > 0 ? h / den1 : 0.0;
+      for (int l = 0; l <= d; ++l) {
+        const double lo = c[a][l], hi = c[a + 1][l];
+        const double lo_shift = l > 0 ? c[a][l - 1] : 0.0, hi_shift = l > 0 ? c[a + 1][l - 1] : 0.0;
+        next[a][l] = beta0 * lo + gamma0 * lo_shift + (1.0 - beta1) * hi - gamma1 * hi_shift;
+      }
+    }
+    c = next;
+  }
+  Matrix<K> m{};
+  for (int l = 0; l <= K; ++l) {
+    double sum = 0.0;
+    for (int a = K; a >= 0; --a) {  // cumulative: b_a = sum over a' >= a (19.22)
+      sum += c[a][l];
+      m[l][a] = sum;
+    }
+  }
+  return m;
+}
+
+template <int K>
+constexpr std::array<double, 2 * K + 2> integer_knots() {
+  std::array<double, 2 * K + 2> tau{};
+  for (int j = 0; j < 2 * K + 2; ++j) tau[j] = j;
+  return tau;
+}
+
+// Values and the first three u-derivatives of the cumulative basis at u (row d: d-th derivative).
+template <int K>
+std::array<std::array<double, K + 1>, 4> evaluate_basis(const Matrix<K>& m, double u) {
+  std::array<std::array<double, K + 1>, 4> b{};
+  std::array<double, K + 1> up{};  // u^l
+  up[0] = 1.0;
+  for (int l = 1; l <= K; ++l) up[l] = up[l - 1] * u;
+  std::array<std::array<double, K + 1>, 4> pw{};  // d^d/du^d of u^l = l (l-1) .. (l-d+1) u^(l-d)
+  for (int l = 0; l <= K; ++l) {
+    double f = 1.0;
+    for (int d = 0; d < 4 && d <= l; ++d) {
+      pw[d][l] = f * up[l - d];
+      f *= l - d;
+    }
+  }
+  for (int d = 0; d < 4; ++d) {
+    for (int a = 0; a <= K; ++a) {
+      double s = 0.0;
+      for (int l = 0; l <= K; ++l) s += pw[d][l] * m[l][a];
+      b[d][a] = s;
+    }
+  }
+  return b;
+}
+
+}  // namespace spline_detail
+
+template <int K, LieGroupType G_>
+class BSpline {
+  static_assert(K >= 1, "the degree K must be at least 1");
+
+ public:
+  using G = typename G_::Group;
+  using Scalar = typename G::Scalar;
+  using Tangent = typename G::Tangent;
+  using Jacobian = typename G::Jacobian;
+  static constexpr int Degree = K;
+
+  // Right Jacobians of x(t), vel and acc with respect to the control points first .. first + K.
+  struct Jacobians {
+    int first = 0;
+    std::array<Jacobian, K + 1> value, vel, acc;
+  };
+
+  // Uniform knots tau_j = t0 + (j - K) dt, j = 0..n+K: valid on [t0, t0 + (n - K) dt].
+  BSpline(double t0, double dt, std::vector<G> ctrl) : ctrl_(std::move(ctrl)), uniform_(true) {
+    check(ctrl_.size() > static_cast<std::size_t>(K), "needs at least K + 1 control points");
+    check(std::isfinite(t0) && std::isfinite(dt) && dt > 0, "needs finite t0 and dt > 0");
+    const int n = num_control_points();
+    knots_.resize(static_cast<std::size_t>(n + K + 1));
+    for (int j = 0; j <= n + K; ++j) knots_[static_cast<std::size_t>(j)] = t0 + (j - K) * dt;
+    finish_construction();
+  }
+
+  // Non-uniform knots, non-decreasing and finite, either
+  //  - the full vector tau_0 .. tau_{n+K} (n + K + 1 knots): valid on [tau_K, tau_n]; or
+  //  - the n - K + 1 knots of the valid interval only: the ends are then repeated K times (a
+  //    clamped spline through x_0 and x_{n-1}; the boundary knots of (19.36)).
+  BSpline(std::vector<double> knots, std::vector<G> ctrl)
+      : ctrl_(std::move(ctrl)), knots_(std::move(knots)), uniform_(false) {
+    check(ctrl_.size() > static_cast<std::size_t>(K), "needs at least K + 1 control points");
+    const std::size_t n = ctrl_.size();
+    for (std::size_t j = 0; j < knots_.size(); ++j) {
+      check(std::isfinite(knots_[j]), "knot " + std::to_string(j) + " is not finite");
+      check(j == 0 || knots_[j - 1] <= knots_[j],
+            "knots must be non-decreasing (knot " + std::to_string(j) + ")");
+    }
+    if (knots_.size() == n - K + 1) {
+      std::vector<double> full(static_cast<std::size_t>(K), knots_.front());
+      full.insert(full.end(), knots_.begin(), knots_.end());
+      full.insert(full.end(), static_cast<std::size_t>(K), knots_.back());
+      knots_ = std::move(full);
+    }
+    check(knots_.size() == n + K + 1,
+          "needs n + K + 1 knots (or n - K + 1), got " + std::to_string(knots_.size()));
+    finish_construction();
+  }
+
+  int num_control_points() const { return static_cast<int>(ctrl_.size()); }
+  const std::vector<G>& control_points() const { return ctrl_; }
+  const std::vector<double>& knots() const { return knots_; }
+  double t_min() const { return knots_[K]; }
+  double t_max() const { return knots_[ctrl_.size()]; }
+
+  // Replaces control point i (and the two v_j that read it).
+  void set_control_point(int i, const G& x) {
+    ctrl_.at(static_cast<std::size_t>(i)) = x;
+    for (int j = std::max(i, 1); j <= std::min(i + 1, num_control_points() - 1); ++j) {
+      deltas_[static_cast<std::size_t>(j)] = v(j);
+    }
+  }
+
+  G operator()(double t) const { return eval(t); }
+
+  // x(t); vel, acc and jerk (body frame), when asked for, from the same pass.
+  G eval(double t, Tangent* vel = nullptr, Tangent* acc = nullptr, Tangent* jerk = nullptr) const {
+    return evaluate(t, vel, acc, jerk, nullptr);
+  }
+
+  // x(t) and the Jacobians of x(t) (and of vel and acc when those are asked for) with respect to
+  // the active control points J.first .. J.first + K.
+  G eval(double t, Tangent* vel, Tangent* acc, Jacobians& J) const {
+    return evaluate(t, vel, acc, nullptr, &J);
+  }
+
+ private:
+  static void check(bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("liekit::BSpline: " + what);
+  }
+
+  void finish_construction() {
+    const int n = num_control_points();
+    check(t_max() > t_min(), "the valid interval [tau_K, tau_n] is empty");
+    deltas_.resize(static_cast<std::size_t>(n));
+    deltas_[0].setZero();
+    for (int j = 1; j < n; ++j) deltas_[static_cast<std::size_t>(j)] = v(j);
+    if (!uniform_) {
+      basis_.resize(static_cast<std::size_t>(n - K));
+      for (int i = K; i < n; ++i) {
+        std::array<double, 2 * K + 2> tau{};
+        for (int a = 0; a < 2 * K + 2; ++a) tau[a] = knots_[static_cast<std::size_t>(i - K + a)];
+        basis_[static_cast<std::size_t>(i - K)] =
+            knots_[i + 1] > knots_[i] ? spline_detail::cumulative_basis<K>(tau)
+                                      : spline_detail::Matrix<K>{};  // empty segment: never used
+      }
+    }
+  }
+
+  // v_j = log(x_{j-1}^-1 x_j)
+  Tangent v(int j) const {
+    return ctrl_[static_cast<std::size_t>(j)].rminus(ctrl_[static_cast<std::size_t>(j - 1)]);
+  }
+
+  // The segment index i (K <= i < n) holding t (clamped), and u in [0, 1].
+  int segment(double& t, double& u, double& h) const {
+    const int n = num_control_points();
+    t = std::clamp(t, t_min(), t_max());
+    int i;
+    if (uniform_) {
+      h = knots_[1] - knots_[0];
+      const double s = std::floor((t - t_min()) / h);
+      i = K + static_cast<int>(std::clamp(s, 0.0, static_cast<double>(n - K - 1)));
+    } else {
+      // the last i with tau_i <= t, among the non-empty segments of [tau_K, tau_n)
+      const auto first = knots_.begin() + K, last = knots_.begin() + n;
+      i = static_cast<int>(std::upper_bound(first, last, t) - knots_.begin()) - 1;
+      i = std::clamp(i, K, n - 1);
+      while (i > K &&
+             !(knots_[static_cast<std::size_t>(i + 1)] > knots_[static_cast<std::size_t>(i)]))
+        --i;
+      h = knots_[static_cast<std::size_t>(i + 1)] - knots_[static_cast<std::size_t>(i)];
+    }
+    u = (t - knots_[static_cast<std::size_t>(i)]) / h;
+    return i;
+  }
+
+  G evaluate(double t, Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) const {
+    if (std::isnan(t)) return nan_result(vel, acc, jerk, J);
+    double u, h;
+    const int i = segment(t, u, h);
+    static constexpr spline_detail::Matrix<K> kUniform =
+        spline_detail::cumulative_basis<K>(spline_detail::integer_knots<K>());
+    const auto& m = uniform_ ? kUniform : basis_[static_cast<std::size_t>(i - K)];
+    const auto b = spline_detail::evaluate_basis<K>(m, u);
+    const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
+
+    const int first = i - K;
+    const bool want_vel = vel || acc || jerk || J, want_acc = acc || jerk;
+    G x = ctrl_[static_cast<std::size_t>(first)];
+    Tangent w = Tangent::Zero(), q = Tangent::Zero(), r = Tangent::Zero();
+    if (J) {
+      J->first = first;
+      for (int a = 0; a <= K; ++a) {
+        J->value[a].setZero();
+        J->vel[a].setZero();
+        J->acc[a].setZero();
+      }
+      J->value[0].setIdentity();
+    }
+    for (int j = 1; j <= K; ++j) {
+      const Tangent& vj = deltas_[static_cast<std::size_t>(first + j)];
+      const double bj = b[0][j], d1 = b[1][j] * s1, d2 = b[2][j] * s2, d3 = b[3][j] * s3;
+      Jacobian dexp;  // dr_exp(b_j v_j)
+      const G A = G::exp(bj * vj, J ? &dexp : nullptr);
+      x = x * A;
+      if (!want_vel) continue;
+      const Jacobian adj = A.inverse().Ad();  // Ad_{exp(-b_j v_j)}
+      const Tangent w_prev = w, q_prev = q;
+      w = adj * w_prev + d1 * vj;  // (19.26)
+      Tangent wv = Tangent::Zero();
+      if (want_acc || J) {
+        wv = G::bracket(w, vj);
+        q = d1 * wv + adj * q_prev + d2 * vj;  // (19.29)
+      }
+      if (jerk) {  // d/dt of (19.29)
+        r = adj * r + d3 * vj + d2 * wv + 2.0 * d1 * G::bracket(q, vj) -
+            d1 * d1 * G::bracket(wv, vj);
+      }
+      if (J) propagate(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev, acc != nullptr);
+    }
+    if (vel) *vel = w;
+    if (acc) *acc = q;
+    if (jerk) *jerk = r;
+    return x;
+  }
+
+  // Forward propagation of the control-point Jacobians through factor j.  v_j depends on the
+  // local control points j-1 (through -dl_expinv(v_j)) and j (through dr_expinv(v_j)).
+  void propagate(Jacobians& J, int j, const Tangent& vj, double bj, double d1, double d2,
+                 const Jacobian& dexp, const Jacobian& adj, const Tangent& w, const Tangent& w_prev,
+                 const Tangent& q_prev, bool with_acc) const {
+    const Jacobian dv_hi = G::dr_expinv(vj), dv_lo = -G::dl_expinv(vj);
+    // x_j = x_{j-1} exp(b_j v_j):  d x_j = Ad_{exp(-b_j v_j)} d x_{j-1} + b_j dr_exp dv_j
+    const Jacobian dx_dv = bj * dexp;
+    // w_j = Ad_{exp(-b_j v_j)} w_{j-1} + b'_j v_j: d/dv_j of Ad_{exp(-b v)} y is b ad_{Ad y} dr_exp
+    const Tangent adj_w = adj * w_prev;
+    const Jacobian dw_dv = bj * G::ad(adj_w) * dexp + d1 * Jacobian::Identity();
+    Jacobian dq_dv;
+    if (with_acc) {
+      // q_j = b'_j [w_j, v_j] + Ad_{exp(-b_j v_j)} q_{j-1} + b''_j v_j
+      const Tangent adj_q = adj * q_prev;
+      dq_dv = bj * G::ad(adj_q) * dexp + d2 * Jacobian::Identity() + d1 * G::ad(w);
+    }
+    const Jacobian minus_ad_v = -G::ad(vj);  // d[w, v]/dw = -ad_v
+    for (int a = 0; a <= j; ++a) {
+      // the dependence of v_j on control point a
+      const bool direct = a == j || a == j - 1;
+      const Jacobian dv = a == j ? dv_hi : dv_lo;
+      J.value[a] = adj * J.value[a];
+      if (direct) J.value[a] += dx_dv * dv;
+      const Jacobian dw_prev = J.vel[a];
+      J.vel[a] = adj * dw_prev;
+      if (direct) J.vel[a] += dw_dv * dv;
+      if (with_acc) {
+        J.acc[a] = d1 * minus_ad_v * J.vel[a] + adj * J.acc[a];
+        if (direct) J.acc[a] += dq_dv * dv;
+      }
+    }
+  }
+
+  G nan_result(Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) const {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (vel) vel->setConstant(nan);
+    if (acc) acc->setConstant(nan);
+    if (jerk) jerk->setConstant(nan);
+    if (J) {
+      J->first = 0;
+      for (int a = 0; a <= K; ++a) {
+        J->value[a].setConstant(nan);
+        J->vel[a].setConstant(nan);
+        J->acc[a].setConstant(nan);
+      }
+    }
+    typename G::Coeffs c;
+    c.setConstant(nan);
+    return G::from_coeffs_unchecked(c);
+  }
+
+  std::vector<G> ctrl_;
+  std::vector<double> knots_;
+  bool uniform_;
+  std::vector<Tangent> deltas_;  // deltas_[j] = v_j = log(x_{j-1}^-1 x_j), deltas_[0] unused
+  std::vector<spline_detail::Matrix<K>> basis_;  // non-uniform: per segment i - K
+};
+
+}  // namespace liekit
