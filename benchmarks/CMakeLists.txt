@@ -82,3 +82,12 @@ if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_lm_sparse.
     COMMAND bench_lm_sparse --benchmark_min_time=0.001 --benchmark_filter=/1/)
   set_tests_properties(bench_lm_sparse_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
+
+# bench_spline: B-spline evaluation in units of one exp of the group (spline_units.py), with the
+# ceres::Jet residual beside the analytic one.
+if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_spline.cpp")
+  liekit_add_benchmark(bench_spline LIBRARIES liekit::ceres)
+  add_test(NAME bench_spline_smoke
+    COMMAND bench_spline --benchmark_min_time=0.001 --benchmark_filter=SO3/K3)
+  set_tests_properties(bench_spline_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

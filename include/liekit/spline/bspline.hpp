@@ -184,6 +184,17 @@ class BSpline {
 
   G operator()(double t) const { return eval(t); }
 
+  // One segment of a uniform spline from its K + 1 control points x[0..K], at u in [0, 1] of a
+  // segment of length dt, without a spline object: the v_j are computed here (K logs).  J.first
+  // is 0.  What a fitting residual over K + 1 variables evaluates.
+  static G eval_segment(const std::array<G, K + 1>& x, double u, double dt, Tangent* vel = nullptr,
+                        Tangent* acc = nullptr, Jacobians* J = nullptr) {
+    std::array<Tangent, K + 1> v;
+    v[0].setZero();
+    for (int j = 1; j <= K; ++j) v[j] = x[j].rminus(x[j - 1]);
+    return evaluate_core(x[0], v.data(), kUniform, u, dt, vel, acc, nullptr, J);
+  }
+
   // x(t); vel, acc and jerk (body frame), when asked for, from the same pass.
   G eval(double t, Tangent* vel = nullptr, Tangent* acc = nullptr, Tangent* jerk = nullptr) const {
     return evaluate(t, vel, acc, jerk, nullptr);
@@ -246,41 +257,57 @@ class BSpline {
     return i;
   }
 
+  static constexpr spline_detail::Matrix<K> kUniform =
+      spline_detail::cumulative_basis<K>(spline_detail::integer_knots<K>());
+
   G evaluate(double t, Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) const {
     if (std::isnan(t)) return nan_result(vel, acc, jerk, J);
     double u, h;
     const int i = segment(t, u, h);
-    static constexpr spline_detail::Matrix<K> kUniform =
-        spline_detail::cumulative_basis<K>(spline_detail::integer_knots<K>());
     const auto& m = uniform_ ? kUniform : basis_[static_cast<std::size_t>(i - K)];
+    const int first = i - K;
+    const G x =
+        evaluate_core(ctrl_[static_cast<std::size_t>(first)],
+                      &deltas_[static_cast<std::size_t>(first)], m, u, h, vel, acc, jerk, J);
+    if (J) J->first = first;
+    return x;
+  }
+
+  // One segment from its first control point and v[1..K] (v[0] unused).
+  static G evaluate_core(const G& x0, const Tangent* v, const spline_detail::Matrix<K>& m, double u,
+                         double h, Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) {
     const auto b = spline_detail::evaluate_basis<K>(m, u);
     const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
-
-    const int first = i - K;
-    const bool want_vel = vel || acc || jerk || J, want_acc = acc || jerk;
-    G x = ctrl_[static_cast<std::size_t>(first)];
+    // Jacobians of vel (acc) only when vel (acc) is asked for; those of acc need those of vel.
+    const int jac_level = J == nullptr ? -1 : acc ? 2 : vel ? 1 : 0;
+    const bool want_vel = vel || acc || jerk || jac_level >= 0, want_acc = acc || jerk;
+    G x = x0;
     Tangent w = Tangent::Zero(), q = Tangent::Zero(), r = Tangent::Zero();
     if (J) {
-      J->first = first;
+      J->first = 0;
       for (int a = 0; a <= K; ++a) {
         J->value[a].setZero();
-        J->vel[a].setZero();
-        J->acc[a].setZero();
+        if (jac_level >= 1) J->vel[a].setZero();
+        if (jac_level >= 2) J->acc[a].setZero();
       }
       J->value[0].setIdentity();
     }
     for (int j = 1; j <= K; ++j) {
-      const Tangent& vj = deltas_[static_cast<std::size_t>(first + j)];
+      const Tangent& vj = v[j];
       const double bj = b[0][j], d1 = b[1][j] * s1, d2 = b[2][j] * s2, d3 = b[3][j] * s3;
       Jacobian dexp;  // dr_exp(b_j v_j)
       const G A = G::exp(bj * vj, J ? &dexp : nullptr);
       x = x * A;
       if (!want_vel) continue;
       const Jacobian adj = A.inverse().Ad();  // Ad_{exp(-b_j v_j)}
+      if (jac_level == 0) {
+        propagate<0>(*J, j, vj, bj, d1, d2, dexp, adj, w, w, q);
+        continue;
+      }
       const Tangent w_prev = w, q_prev = q;
       w = adj * w_prev + d1 * vj;  // (19.26)
       Tangent wv = Tangent::Zero();
-      if (want_acc || J) {
+      if (want_acc || jac_level >= 1) {
         wv = G::bracket(w, vj);
         q = d1 * wv + adj * q_prev + d2 * vj;  // (19.29)
       }
@@ -288,7 +315,8 @@ class BSpline {
         r = adj * r + d3 * vj + d2 * wv + 2.0 * d1 * G::bracket(q, vj) -
             d1 * d1 * G::bracket(wv, vj);
       }
-      if (J) propagate(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev, acc != nullptr);
+      if (jac_level == 1) propagate<1>(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev);
+      if (jac_level == 2) propagate<2>(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev);
     }
     if (vel) *vel = w;
     if (acc) *acc = q;
@@ -296,41 +324,50 @@ class BSpline {
     return x;
   }
 
-  // Forward propagation of the control-point Jacobians through factor j.  v_j depends on the
-  // local control points j-1 (through -dl_expinv(v_j)) and j (through dr_expinv(v_j)).
-  void propagate(Jacobians& J, int j, const Tangent& vj, double bj, double d1, double d2,
-                 const Jacobian& dexp, const Jacobian& adj, const Tangent& w, const Tangent& w_prev,
-                 const Tangent& q_prev, bool with_acc) const {
+  // Forward propagation of the control-point Jacobians through factor j, of x (Level 0), also of
+  // vel (1) and acc (2).  v_j depends on the local control points j-1 (through -dl_expinv(v_j))
+  // and j (through dr_expinv(v_j)).
+  template <int Level>
+  static void propagate(Jacobians& J, int j, const Tangent& vj, double bj, double d1, double d2,
+                        const Jacobian& dexp, const Jacobian& adj, const Tangent& w,
+                        const Tangent& w_prev, const Tangent& q_prev) {
     const Jacobian dv_hi = G::dr_expinv(vj), dv_lo = -G::dl_expinv(vj);
     // x_j = x_{j-1} exp(b_j v_j):  d x_j = Ad_{exp(-b_j v_j)} d x_{j-1} + b_j dr_exp dv_j
     const Jacobian dx_dv = bj * dexp;
     // w_j = Ad_{exp(-b_j v_j)} w_{j-1} + b'_j v_j: d/dv_j of Ad_{exp(-b v)} y is b ad_{Ad y} dr_exp
-    const Tangent adj_w = adj * w_prev;
-    const Jacobian dw_dv = bj * G::ad(adj_w) * dexp + d1 * Jacobian::Identity();
-    Jacobian dq_dv;
-    if (with_acc) {
+    Jacobian dw_dv, dq_dv, minus_ad_v;
+    if constexpr (Level >= 1) {
+      const Tangent adj_w = adj * w_prev;
+      dw_dv = bj * G::ad(adj_w) * dexp + d1 * Jacobian::Identity();
+    }
+    if constexpr (Level >= 2) {
       // q_j = b'_j [w_j, v_j] + Ad_{exp(-b_j v_j)} q_{j-1} + b''_j v_j
       const Tangent adj_q = adj * q_prev;
       dq_dv = bj * G::ad(adj_q) * dexp + d2 * Jacobian::Identity() + d1 * G::ad(w);
+      minus_ad_v = -G::ad(vj);  // d[w, v]/dw = -ad_v
     }
-    const Jacobian minus_ad_v = -G::ad(vj);  // d[w, v]/dw = -ad_v
     for (int a = 0; a <= j; ++a) {
-      // the dependence of v_j on control point a
-      const bool direct = a == j || a == j - 1;
-      const Jacobian dv = a == j ? dv_hi : dv_lo;
-      J.value[a] = adj * J.value[a];
-      if (direct) J.value[a] += dx_dv * dv;
-      const Jacobian dw_prev = J.vel[a];
-      J.vel[a] = adj * dw_prev;
-      if (direct) J.vel[a] += dw_dv * dv;
-      if (with_acc) {
-        J.acc[a] = d1 * minus_ad_v * J.vel[a] + adj * J.acc[a];
-        if (direct) J.acc[a] += dq_dv * dv;
+      const bool direct = a == j || a == j - 1;  // v_j reads control point a
+      const Jacobian& dv = a == j ? dv_hi : dv_lo;
+      J.value[a] = (adj * J.value[a]).eval();
+      if (direct) J.value[a].noalias() += dx_dv * dv;
+      if constexpr (Level >= 1) {
+        J.vel[a] = (adj * J.vel[a]).eval();
+        if (direct) J.vel[a].noalias() += dw_dv * dv;
+      }
+      if constexpr (Level >= 2) {
+        J.acc[a] = (d1 * minus_ad_v * J.vel[a] + adj * J.acc[a]).eval();
+        if (direct) J.acc[a].noalias() += dq_dv * dv;
       }
     }
+    (void)d1;
+    (void)d2;
+    (void)w;
+    (void)w_prev;
+    (void)q_prev;
   }
 
-  G nan_result(Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) const {
+  static G nan_result(Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     if (vel) vel->setConstant(nan);
     if (acc) acc->setConstant(nan);

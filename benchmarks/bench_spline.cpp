@@ -1,0 +1,217 @@
+// Cumulative B-spline evaluation (spline/bspline.hpp) on uniform SO3 and SE3 splines of degree 3
+// and 5, each beside one exp of the same group measured in the same run, so that every figure
+// reads as "cost in exp calls" (benchmarks/spline_units.py prints that table).
+//
+//   <G>/K<k>/exp                 G::exp of a random tangent (the unit)
+//   <G>/K<k>/value               x(t) on a built spline (its v_j = log(x_{j-1}^-1 x_j) are
+//                                computed once at construction)
+//   <G>/K<k>/value_vel_acc       x(t), body velocity and acceleration in one pass
+//   <G>/K<k>/value_jac           x(t) and its Jacobians with respect to the K + 1 control points
+//   <G>/K<k>/all                 x(t), vel, acc and the Jacobians of all three
+//   <G>/K<k>/segment_value_jac   eval_segment from K + 1 control points: the K logs included,
+//                                as a fitting residual evaluates it
+//   <G>/K<k>/residual_analytic   r = log(z^-1 x(t)) and its Jacobians (K + 1 blocks) from the
+//                                control points, analytic: eval_segment + log with dr_expinv
+//   <G>/K<k>/residual_jet        the same residual differentiated by ceres::Jet (forward mode
+//                                over the (K + 1) Dof tangent coordinates of the control points)
+#include <benchmark/benchmark.h>
+#include <ceres/jet.h>
+
+#include <array>
+#include <random>
+#include <vector>
+
+#include "liekit/liekit.hpp"
+#include "liekit/optim/problem.hpp"
+#include "liekit/spline.hpp"
+
+namespace {
+
+using liekit::SE3d;
+using liekit::SO3d;
+
+constexpr int kSamples = 256;  // cycled through, so that no result is constant-folded
+
+template <class G>
+std::vector<G> random_walk(int n, std::mt19937_64& urbg) {
+  std::normal_distribution<double> normal;
+  std::vector<G> x{G::Random(urbg)};
+  for (int i = 1; i < n; ++i) {
+    typename G::Tangent a;
+    for (int k = 0; k < G::Dof; ++k) a(k) = 0.5 * normal(urbg);
+    x.push_back(x.back().rplus(a));
+  }
+  return x;
+}
+
+template <int K, class G>
+struct Fixture {
+  std::mt19937_64 urbg{42};
+  liekit::BSpline<K, G> spline{0.0, 0.1, random_walk<G>(40, urbg)};
+  std::array<double, kSamples> t;
+  std::array<typename G::Tangent, kSamples> tangents;
+  Fixture() {
+    std::uniform_real_distribution<double> ut(spline.t_min(), spline.t_max());
+    std::normal_distribution<double> normal;
+    for (int s = 0; s < kSamples; ++s) {
+      t[s] = ut(urbg);
+      for (int k = 0; k < G::Dof; ++k) tangents[s](k) = normal(urbg);
+    }
+  }
+  // The K + 1 control points of the segment holding t[s] and the u there.
+  std::array<G, K + 1> window(int s, double& u) const {
+    const double x = (t[s] - spline.t_min()) / 0.1;
+    const int seg = std::min(static_cast<int>(x), spline.num_control_points() - K - 1);
+    u = x - seg;
+    std::array<G, K + 1> w;
+    for (int a = 0; a <= K; ++a) w[a] = spline.control_points()[static_cast<std::size_t>(seg + a)];
+    return w;
+  }
+};
+
+template <int K, class G>
+void exp_unit(benchmark::State& state) {
+  Fixture<K, G> f;
+  int s = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(G::exp(f.tangents[s]));
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void value(benchmark::State& state) {
+  Fixture<K, G> f;
+  int s = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.spline(f.t[s]));
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void value_vel_acc(benchmark::State& state) {
+  Fixture<K, G> f;
+  typename G::Tangent vel, acc;
+  int s = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.spline.eval(f.t[s], &vel, &acc));
+    benchmark::DoNotOptimize(vel);
+    benchmark::DoNotOptimize(acc);
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void value_jac(benchmark::State& state) {
+  Fixture<K, G> f;
+  typename liekit::BSpline<K, G>::Jacobians J;
+  int s = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.spline.eval(f.t[s], nullptr, nullptr, J));
+    benchmark::DoNotOptimize(J);
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void all(benchmark::State& state) {
+  Fixture<K, G> f;
+  typename liekit::BSpline<K, G>::Jacobians J;
+  typename G::Tangent vel, acc;
+  int s = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.spline.eval(f.t[s], &vel, &acc, J));
+    benchmark::DoNotOptimize(J);
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void segment_value_jac(benchmark::State& state) {
+  Fixture<K, G> f;
+  std::array<std::array<G, K + 1>, kSamples> windows;
+  std::array<double, kSamples> u;
+  for (int s = 0; s < kSamples; ++s) windows[s] = f.window(s, u[s]);
+  typename liekit::BSpline<K, G>::Jacobians J;
+  int s = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        liekit::BSpline<K, G>::eval_segment(windows[s], u[s], 0.1, nullptr, nullptr, &J));
+    benchmark::DoNotOptimize(J);
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void residual_analytic(benchmark::State& state) {
+  Fixture<K, G> f;
+  std::array<std::array<G, K + 1>, kSamples> windows;
+  std::array<double, kSamples> u;
+  for (int s = 0; s < kSamples; ++s) windows[s] = f.window(s, u[s]);
+  const G z_inv = G::Random(f.urbg).inverse();
+  typename liekit::BSpline<K, G>::Jacobians J;
+  std::array<typename G::Jacobian, K + 1> dr;
+  int s = 0;
+  for (auto _ : state) {
+    const G x = liekit::BSpline<K, G>::eval_segment(windows[s], u[s], 0.1, nullptr, nullptr, &J);
+    typename G::Jacobian dlog;
+    const typename G::Tangent r = (z_inv * x).log(&dlog);
+    for (int a = 0; a <= K; ++a) dr[a].noalias() = dlog * J.value[a];
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(dr);
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void residual_jet(benchmark::State& state) {
+  constexpr int N = (K + 1) * G::Dof;
+  using Jet = ceres::Jet<double, N>;
+  using GJ = liekit::optim::Rebind<G, Jet>;
+  Fixture<K, G> f;
+  std::array<std::array<G, K + 1>, kSamples> windows;
+  std::array<double, kSamples> u;
+  for (int s = 0; s < kSamples; ++s) windows[s] = f.window(s, u[s]);
+  const GJ z_inv = G::Random(f.urbg).inverse().template cast<Jet>();
+  int s = 0;
+  for (auto _ : state) {
+    std::array<GJ, K + 1> w;
+    for (int a = 0; a <= K; ++a) {
+      Eigen::Matrix<Jet, G::Dof, 1> d;
+      for (int k = 0; k < G::Dof; ++k) d(k) = Jet(0.0, a * G::Dof + k);
+      w[a] = windows[s][a].template cast<Jet>().rplus(d);
+    }
+    const GJ x = liekit::BSpline<K, GJ>::eval_segment(w, u[s], 0.1);
+    const auto r = (z_inv * x).log();
+    benchmark::DoNotOptimize(r);
+    s = (s + 1) % kSamples;
+  }
+}
+
+template <int K, class G>
+void register_all(const char* group) {
+  const std::string p = std::string(group) + "/K" + std::to_string(K) + "/";
+  benchmark::RegisterBenchmark((p + "exp").c_str(), exp_unit<K, G>);
+  benchmark::RegisterBenchmark((p + "value").c_str(), value<K, G>);
+  benchmark::RegisterBenchmark((p + "value_vel_acc").c_str(), value_vel_acc<K, G>);
+  benchmark::RegisterBenchmark((p + "value_jac").c_str(), value_jac<K, G>);
+  benchmark::RegisterBenchmark((p + "all").c_str(), all<K, G>);
+  benchmark::RegisterBenchmark((p + "segment_value_jac").c_str(), segment_value_jac<K, G>);
+  benchmark::RegisterBenchmark((p + "residual_analytic").c_str(), residual_analytic<K, G>);
+  benchmark::RegisterBenchmark((p + "residual_jet").c_str(), residual_jet<K, G>);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_all<3, SO3d>("SO3");
+  register_all<5, SO3d>("SO3");
+  register_all<3, SE3d>("SE3");
+  register_all<5, SE3d>("SE3");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

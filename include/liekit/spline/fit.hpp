@@ -1,0 +1,187 @@
+// Least-squares fit of a uniform B-spline on a group to timestamped samples of the group (and of
+// its body velocity), solved by the sparse Levenberg-Marquardt of liekit/optim (the normal
+// equations are banded: a sample reads K + 1 consecutive control points).
+//
+//   minimize  sum_s |log(z_s^-1 x(t_s))|^2 / sigma_x^2  +  sum_v |vel(t_v) - w_v|^2 / sigma_v^2
+//             + smoothness * sum_segments dt |acc(t_mid)|^2
+//
+// The last term is a midpoint rule for smoothness * int |acc|^2 dt; it also regularizes segments
+// without samples.  The control points start at the samples nearest to their Greville abscissae
+// (tau_{i+1} + ... + tau_{i+K}) / K, a start from which LM converges for samples that move less
+// than pi per K segments.  Residual Jacobians are the analytic ones of BSpline::eval_segment.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "../detail/checks.hpp"
+#include "../optim/lm_sparse.hpp"
+#include "bspline.hpp"
+
+namespace liekit {
+
+template <LieGroupType G>
+struct Sample {
+  double t = 0;
+  G value;
+};
+
+template <LieGroupType G>
+struct VelocitySample {
+  double t = 0;
+  typename G::Tangent velocity;  // body frame, as BSpline::eval returns it
+};
+
+struct FitOptions {
+  double value_sigma = 1.0;     // of each tangent coordinate of log(z^-1 x(t))
+  double velocity_sigma = 1.0;  // of each coordinate of a velocity sample
+  double smoothness = 0.0;      // weight of int |acc|^2 dt (0: none)
+  optim::SparseOptions solver = [] {
+    optim::SparseOptions o;
+    o.ftol = 1e-12;
+    o.gtol = 1e-12;
+    o.xtol = 1e-12;
+    return o;
+  }();
+};
+
+template <int K, LieGroupType G>
+struct FitResult {
+  BSpline<K, G> spline;
+  optim::SparseSummary summary;
+};
+
+namespace spline_detail {
+
+// One residual over the K + 1 control points of a segment: what = 0 value L log(z^-1 x(t)),
+// 1 velocity L (vel(t) - w), 2 acceleration L acc(t).
+template <int K, class G>
+class SegmentResidual final : public optim::ResidualFunction {
+  using Tangent = typename G::Tangent;
+  using Jacobian = typename G::Jacobian;
+
+ public:
+  SegmentResidual(int what, double u, double dt, const G& z, const Tangent& w, double weight)
+      : ResidualFunction(G::Dof, std::vector<int>(K + 1, G::Dof)),
+        what_(what),
+        u_(u),
+        dt_(dt),
+        z_inv_(z.inverse()),
+        w_(w),
+        weight_(weight) {}
+
+  bool evaluate(const double* const* x, double* r, double* const* J) const override {
+    std::array<G, K + 1> ctrl;
+    for (int a = 0; a <= K; ++a) ctrl[a] = Eigen::Map<const G>(x[a]);
+    bool want = false;
+    for (int a = 0; a <= K; ++a) want = want || J[a] != nullptr;
+    typename BSpline<K, G>::Jacobians jac;
+    Tangent vel, acc;
+    const G xt = BSpline<K, G>::eval_segment(ctrl, u_, dt_, what_ >= 1 ? &vel : nullptr,
+                                             what_ == 2 ? &acc : nullptr, want ? &jac : nullptr);
+    Eigen::Map<Tangent> res(r);
+    Jacobian dlog;
+    if (what_ == 0) {
+      res = weight_ * (z_inv_ * xt).log(want ? &dlog : nullptr);
+    } else {
+      res = weight_ * (what_ == 1 ? Tangent(vel - w_) : acc);
+    }
+    if (!want) return true;
+    for (int a = 0; a <= K; ++a) {
+      if (J[a] == nullptr) continue;
+      Eigen::Map<optim::JacobianBlock<G::Dof, G::Dof>> out(J[a]);
+      out = weight_ * (what_ == 0   ? Jacobian(dlog * jac.value[a])
+                       : what_ == 1 ? jac.vel[a]
+                                    : jac.acc[a]);
+    }
+    return true;
+  }
+
+ private:
+  int what_;
+  double u_, dt_;
+  G z_inv_;
+  Tangent w_;
+  double weight_;
+};
+
+}  // namespace spline_detail
+
+// Fits BSpline<K, G>(t0, dt, n control points) to the samples (all in [t0, t0 + (n - K) dt]).
+// Throws std::invalid_argument for bad sizes, times outside the interval or non-positive sigmas.
+template <int K, LieGroupType G_>
+FitResult<K, typename G_::Group> fit_bspline(
+    const std::vector<Sample<G_>>& samples, double t0, double dt, int num_control_points,
+    const FitOptions& options = FitOptions(),
+    const std::vector<VelocitySample<G_>>& velocities = {}) {
+  using G = typename G_::Group;
+  using liekit::detail::require;
+  const int n = num_control_points;
+  require(n > K && std::isfinite(t0) && dt > 0 && std::isfinite(dt), "fit_bspline",
+          "needs more than K control points, finite t0 and dt > 0");
+  require(!samples.empty(), "fit_bspline", "no samples");
+  require(options.value_sigma > 0 && options.velocity_sigma > 0 && options.smoothness >= 0,
+          "fit_bspline", "sigmas must be > 0 and smoothness >= 0");
+  const double t_end = t0 + (n - K) * dt;
+  // The segment and u of t (the last segment holds t_end).
+  auto locate = [&](double t, double& u) {
+    const int s = std::min(static_cast<int>(std::floor((t - t0) / dt)), n - K - 1);
+    u = (t - t0) / dt - s;
+    return s;
+  };
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    require(samples[k].t >= t0 && samples[k].t <= t_end, "fit_bspline", "sample ", k,
+            " at t = ", samples[k].t, " is outside [", t0, ", ", t_end, "]");
+  }
+  for (std::size_t k = 0; k < velocities.size(); ++k) {
+    require(velocities[k].t >= t0 && velocities[k].t <= t_end, "fit_bspline", "velocity sample ", k,
+            " is outside [", t0, ", ", t_end, "]");
+  }
+
+  // Start: the sample nearest to each Greville abscissa t0 + dt (i - (K - 1) / 2).
+  std::vector<G> ctrl(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double xi = t0 + dt * (i - 0.5 * (K - 1));
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < samples.size(); ++k) {
+      if (std::abs(samples[k].t - xi) < std::abs(samples[best].t - xi)) best = k;
+    }
+    ctrl[static_cast<std::size_t>(i)] = samples[best].value;
+  }
+
+  optim::Problem problem;
+  std::vector<int> vars;
+  for (G& c : ctrl) vars.push_back(problem.add_variable(c).index);
+  auto window = [&](int s) { return std::vector<int>(vars.begin() + s, vars.begin() + s + K + 1); };
+  using Residual = spline_detail::SegmentResidual<K, G>;
+  const typename G::Tangent zero = G::Tangent::Zero();
+  for (const auto& sample : samples) {
+    double u;
+    const int s = locate(sample.t, u);
+    problem.add_residual(
+        std::make_unique<Residual>(0, u, dt, G(sample.value), zero, 1.0 / options.value_sigma),
+        window(s));
+  }
+  for (const auto& v : velocities) {
+    double u;
+    const int s = locate(v.t, u);
+    problem.add_residual(std::make_unique<Residual>(1, u, dt, G::Identity(), v.velocity,
+                                                    1.0 / options.velocity_sigma),
+                         window(s));
+  }
+  if (options.smoothness > 0) {
+    const double w = std::sqrt(options.smoothness * dt);
+    for (int s = 0; s < n - K; ++s) {
+      problem.add_residual(std::make_unique<Residual>(2, 0.5, dt, G::Identity(), zero, w),
+                           window(s));
+    }
+  }
+  optim::SparseSummary summary = optim::solve_sparse(problem, options.solver);
+  return {BSpline<K, G>(t0, dt, ctrl), std::move(summary)};
+}
+
+}  // namespace liekit
