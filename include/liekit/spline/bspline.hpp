@@ -280,7 +280,9 @@ class BSpline {
     const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
     // Jacobians of vel (acc) only when vel (acc) is asked for; those of acc need those of vel.
     const int jac_level = J == nullptr ? -1 : acc ? 2 : vel ? 1 : 0;
-    const bool want_vel = vel || acc || jerk || jac_level >= 0, want_acc = acc || jerk;
+    const bool want_vel = vel || acc || jerk || jac_level >= 1, want_acc = acc || jerk;
+    std::array<G, K + 1> factors;       // jac_level 0: A_j = exp(b_j v_j)
+    std::array<Jacobian, K + 1> dexps;  // and b_j dr_exp(b_j v_j)
     G x = x0;
     Tangent w = Tangent::Zero(), q = Tangent::Zero(), r = Tangent::Zero();
     if (J) {
@@ -298,12 +300,12 @@ class BSpline {
       Jacobian dexp;  // dr_exp(b_j v_j)
       const G A = G::exp(bj * vj, J ? &dexp : nullptr);
       x = x * A;
+      if (jac_level == 0) {
+        factors[j] = A;
+        dexps[j] = bj * dexp;
+      }
       if (!want_vel) continue;
       const Jacobian adj = A.inverse().Ad();  // Ad_{exp(-b_j v_j)}
-      if (jac_level == 0) {
-        propagate<0>(*J, j, vj, bj, d1, d2, dexp, adj, w, w, q);
-        continue;
-      }
       const Tangent w_prev = w, q_prev = q;
       w = adj * w_prev + d1 * vj;  // (19.26)
       Tangent wv = Tangent::Zero();
@@ -318,10 +320,29 @@ class BSpline {
       if (jac_level == 1) propagate<1>(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev);
       if (jac_level == 2) propagate<2>(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev);
     }
+    if (jac_level == 0) value_jacobians(*J, v, factors, dexps);
     if (vel) *vel = w;
     if (acc) *acc = q;
     if (jerk) *jerk = r;
     return x;
+  }
+
+  // Jacobians of x(t) alone, backward (K products instead of the forward pass's K (K + 3) / 2):
+  // with R_j = A_{j+1} .. A_K and D_j = Ad_{R_j^-1} b_j dr_exp(b_j v_j),
+  //   J_m = [m = 0] Ad_{R_0^-1} + [m >= 1] D_m dr_expinv(v_m) - [m < K] D_{m+1} dl_expinv(v_{m+1}).
+  static void value_jacobians(Jacobians& J, const Tangent* v, const std::array<G, K + 1>& factors,
+                              const std::array<Jacobian, K + 1>& dexps) {
+    std::array<Jacobian, K + 1> D;
+    G R = G::Identity();
+    for (int j = K; j >= 1; --j) {
+      D[j].noalias() = R.inverse().Ad() * dexps[j];
+      R = factors[j] * R;
+    }
+    J.value[0] = R.inverse().Ad();
+    for (int m = 1; m <= K; ++m) {
+      J.value[m].noalias() = D[m] * G::dr_expinv(v[m]);
+      J.value[m - 1].noalias() -= D[m] * G::dl_expinv(v[m]);
+    }
   }
 
   // Forward propagation of the control-point Jacobians through factor j, of x (Level 0), also of

@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""Runs bench_spline and prints its timings in units of one exp of the same group, measured in
+the same run, beside the figures of basalt-headers (Sommer et al., CVPR 2020) measured for the
+project on this machine kind, and the issue's goals.
+
+    benchmarks/spline_units.py BUILD/benchmarks/bench_spline [bench_spline options...]
+
+Options it does not know go to bench_spline (e.g. --benchmark_repetitions=5); with
+repetitions the median is used.  --json FILE reads a saved run (--benchmark_format=json).
+"""
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+
+# basalt-headers in exp units, (cubic, quintic), SO3; None: basalt has no such figure.
+BASALT = {
+    "value": (27, 45),
+    "value_vel_acc": (36, 59),
+    "value_jac": (42, 68),
+    "all": (102, 174),
+    "residual_jet": (136, 312),
+}
+GOAL = 1.3  # every SO3 figure at least 1.3x below basalt's
+ROWS = ["value", "value_vel_acc", "value_jac", "all", "segment_value_jac", "residual_analytic",
+        "residual_jet"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("binary", nargs="?")
+    ap.add_argument("--json")
+    args, rest = ap.parse_known_args()
+    if args.json:
+        data = json.load(open(args.json))
+    else:
+        if not args.binary:
+            ap.error("give the bench_spline binary or --json")
+        out = subprocess.run([args.binary, "--benchmark_format=json", *rest], check=True,
+                             capture_output=True, text=True).stdout
+        data = json.loads(out)
+    times = {}
+    for b in data["benchmarks"]:
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        name = b.get("run_name", b["name"])
+        times.setdefault(name, []).append(b["cpu_time"])
+    t = {k: statistics.median(v) for k, v in times.items()}
+    ok = True
+    for group in ["SO3", "SE3"]:
+        print(f"\n{group}: time / time({group}/exp) of the same run; basalt in exp units")
+        print("| figure | K=3 | basalt | K=5 | basalt |")
+        print("|---|---|---|---|---|")
+        for row in ROWS:
+            cells = []
+            for i, k in enumerate((3, 5)):
+                unit = t.get(f"{group}/K{k}/exp")
+                val = t.get(f"{group}/K{k}/{row}")
+                units = val / unit if unit and val else None
+                ref = BASALT.get(row, (None, None))[i] if group == "SO3" else None
+                mark = ""
+                if units is not None and ref is not None and row != "residual_jet":
+                    if units * GOAL > ref:
+                        mark = " (goal missed)"
+                        ok = False
+                cells.append(f"{units:.1f}{mark}" if units is not None else "-")
+                cells.append(str(ref) if ref is not None else "-")
+            print(f"| {row} | " + " | ".join(cells) + " |")
+        for k in (3, 5):
+            a, j = t.get(f"{group}/K{k}/residual_analytic"), t.get(f"{group}/K{k}/residual_jet")
+            if a and j:
+                print(f"{group} K={k}: ceres::Jet residual / analytic = {j / a:.1f}")
+    for k in (3, 5):
+        so3 = t.get(f"SO3/K{k}/all"), t.get(f"SO3/K{k}/exp")
+        se3 = t.get(f"SE3/K{k}/all"), t.get(f"SE3/K{k}/exp")
+        if all(so3) and all(se3):
+            r = (se3[0] / se3[1]) / (so3[0] / so3[1])
+            print(f"K={k}: SE3 / SO3 cost of value + derivatives + Jacobians, in exp units: {r:.2f}"
+                  f"{'' if r <= 2 else ' (goal: <= 2)'}")
+    return 0 if ok else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
