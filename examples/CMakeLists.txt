@@ -16,6 +16,7 @@ function(liekit_add_example name)
 endfunction()
 
 liekit_add_example(tour)
+liekit_add_example(spline_fit LIBRARIES liekit::optim)
 # Examples that need a component go inside if(TARGET liekit::<component>).
 if(TARGET liekit::ceres)
   liekit_add_example(ceres_pose_graph LIBRARIES liekit::ceres)

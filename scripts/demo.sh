@@ -15,6 +15,7 @@ cmake --build --preset default -j "$jobs"
 examples=(
   tour
   ceres_pose_graph
+  spline_fit
   # more examples go here, one per line
 )
 

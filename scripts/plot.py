@@ -43,9 +43,42 @@ def pose_graph(data, png):
     plt.close(fig)
 
 
+def spline_fit(data, png):
+    """examples/spline_fit: noisy SE3 samples, the fitted cubic B-spline and the truth (top view
+    and height), and the fit's errors along time."""
+    fig = plt.figure(figsize=(11, 7.5))
+    top = fig.add_subplot(2, 2, 1)
+    top.plot(data["sample_x"], data["sample_y"], ".", color="0.6", markersize=2, label="samples")
+    top.plot(data["truth_x"], data["truth_y"], "k-", linewidth=1.2, label="truth")
+    top.plot(data["fit_x"], data["fit_y"], "b--", linewidth=1.2, label="fit")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    top.set_aspect("equal")
+    top.set_title("position, top view")
+    top.legend(fontsize=8)
+    side = fig.add_subplot(2, 2, 2)
+    side.plot(data["t"], data["sample_z"], ".", color="0.6", markersize=2, label="samples")
+    side.plot(data["t"], data["truth_z"], "k-", label="truth")
+    side.plot(data["t"], data["fit_z"], "b--", label="fit")
+    side.set_xlabel("t [s]")
+    side.set_ylabel("z [m]")
+    side.set_title("height")
+    err = fig.add_subplot(2, 1, 2)
+    err.plot(data["t"], data["vel_error"], "r-", label="|body velocity error| (fit - truth)")
+    err.plot(data["t"], data["rot_error"], "g-", label="rotation error [rad]")
+    err.set_xlabel("t [s]")
+    err.set_title("errors of the fit")
+    err.legend(fontsize=8)
+    fig.suptitle("Cubic B-spline on SE3 fitted to noisy samples (liekit::fit_bspline)")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
 PICTURES = [
     # (example executable, csv name, plot function, png name)
     ("ceres_pose_graph", "ceres_pose_graph.csv", pose_graph, "ceres_pose_graph.png"),
+    ("spline_fit", "spline_fit.csv", spline_fit, "spline_fit.png"),
 ]
 
 
