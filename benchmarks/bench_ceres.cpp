@@ -164,17 +164,8 @@ BENCHMARK_CAPTURE(residual_block, ceres, Path::kCeres);
 BENCHMARK_CAPTURE(residual_block, liekit, Path::kLiekit);
 BENCHMARK_CAPTURE(problem_jacobian, ceres, Path::kCeres)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(problem_jacobian, liekit, Path::kLiekit)->Unit(benchmark::kMicrosecond);
-// Wall time: the sparse Cholesky may run BLAS threads, which CPU time (of this thread) misses.
-BENCHMARK_CAPTURE(solve, ceres, Path::kCeres)
-    ->Arg(0)
-    ->Arg(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(solve, liekit, Path::kLiekit)
-    ->Arg(0)
-    ->Arg(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(solve, ceres, Path::kCeres)->Apply(liekit_bench::solve_arguments);
+BENCHMARK_CAPTURE(solve, liekit, Path::kLiekit)->Apply(liekit_bench::solve_arguments);
 
 }  // namespace
 

@@ -117,33 +117,16 @@ void liekit_lm(benchmark::State& state, Backend backend) {
   state.SetLabel(s.linear_solver);
 }
 
-// Wall time: CHOLMOD's supernodal factorization calls BLAS, which may run threads.
-BENCHMARK(ceres_lm)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(ceres_lm)->Apply(liekit_bench::solve_arguments);
 BENCHMARK_CAPTURE(liekit_lm, cholmod_auto, Backend::CholmodAuto)
-    ->Arg(0)
-    ->Arg(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(liekit_bench::solve_arguments);
 BENCHMARK_CAPTURE(liekit_lm, cholmod_amd, Backend::CholmodAmd)
-    ->Arg(0)
-    ->Arg(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(liekit_bench::solve_arguments);
 BENCHMARK_CAPTURE(liekit_lm, cholmod_metis, Backend::CholmodMetis)
-    ->Arg(0)
-    ->Arg(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(liekit_bench::solve_arguments);
 BENCHMARK_CAPTURE(liekit_lm, cholmod_simplicial, Backend::CholmodSimplicial)
-    ->Arg(0)
-    ->Arg(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(liekit_lm, eigen_ldlt, Backend::Eigen)
-    ->Arg(0)
-    ->Arg(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(liekit_bench::solve_arguments);
+BENCHMARK_CAPTURE(liekit_lm, eigen_ldlt, Backend::Eigen)->Apply(liekit_bench::solve_arguments);
 
 }  // namespace
 

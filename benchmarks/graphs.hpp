@@ -4,6 +4,8 @@
 // such as sphere2500, where the linear solver weighs less.
 #pragma once
 
+#include <benchmark/benchmark.h>
+
 #include "liekit/posegraph/synthetic.hpp"
 #include "liekit/se3.hpp"
 
@@ -20,6 +22,12 @@ inline const liekit::posegraph::Graph<liekit::SE3d>& graph(int which = 0) {
   };
   static const liekit::posegraph::Graph<liekit::SE3d> graphs[] = {make(1.0), make(0.2)};
   return graphs[which];
+}
+
+// The arguments of a solve benchmark: both graphs, wall time (the sparse Cholesky may run BLAS
+// threads, which the CPU time of this thread misses), milliseconds.
+inline void solve_arguments(benchmark::internal::Benchmark* b) {
+  b->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
 }  // namespace liekit_bench
