@@ -243,6 +243,12 @@ class BSpline {
       h = knots_[1] - knots_[0];
       const double s = std::floor((t - t_min()) / h);
       i = K + static_cast<int>(std::clamp(s, 0.0, static_cast<double>(n - K - 1)));
+      // floor() may land one segment off at a knot: [tau_i, tau_{i+1}) as the knots are stored
+      if (i + 1 < n && t >= knots_[static_cast<std::size_t>(i + 1)]) {
+        ++i;
+      } else if (i > K && t < knots_[static_cast<std::size_t>(i)]) {
+        --i;
+      }
     } else {
       // the last i with tau_i <= t, among the non-empty segments of [tau_K, tau_n)
       const auto first = knots_.begin() + K, last = knots_.begin() + n;
@@ -281,8 +287,9 @@ class BSpline {
     // Jacobians of vel (acc) only when vel (acc) is asked for; those of acc need those of vel.
     const int jac_level = J == nullptr ? -1 : acc ? 2 : vel ? 1 : 0;
     const bool want_vel = vel || acc || jerk || jac_level >= 1, want_acc = acc || jerk;
-    std::array<G, K + 1> factors;       // jac_level 0: A_j = exp(b_j v_j)
-    std::array<Jacobian, K + 1> dexps;  // and b_j dr_exp(b_j v_j)
+    std::array<G, K + 1> factors;                      // jac_level 0: A_j = exp(b_j v_j)
+    std::array<Jacobian, K + 1> dexps;                 // and b_j dr_exp(b_j v_j)
+    if (jac_level == 0) dexps.fill(Jacobian::Zero());  // GCC 12 -Wmaybe-uninitialized (K = 1)
     G x = x0;
     Tangent w = Tangent::Zero(), q = Tangent::Zero(), r = Tangent::Zero();
     if (J) {
