@@ -63,6 +63,7 @@ liekit_add_test_if_present(test_bspline)
 liekit_add_test_if_present(test_lm_dense)
 # B-spline fitting (spline/fit.hpp) solves with the sparse LM
 liekit_add_test_if_present(test_spline_fit LIBRARIES liekit::optim)
+liekit_add_test_if_present(test_bezier LIBRARIES liekit::optim)
 # Problems over groups, the sparse LM, covariances (autodiff residuals need ceres/jet.h)
 if(TARGET liekit::ceres)
   liekit_add_test_if_present(test_optim_problem LIBRARIES liekit::optim liekit::ceres)
