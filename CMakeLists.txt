@@ -97,8 +97,18 @@ else()
                  "SuiteSparse CHOLMOD not found or LIEKIT_WITH_SUITESPARSE=OFF)")
 endif()
 
-# --- spline: Bezier and B-splines on groups (later; core only) ----------------
-# --- posegraph: g2o I/O, factors, generators (later; needs optim) -------------
+# --- spline and posegraph: header-only, on top of optim --------------------------
+# spline: Bezier and B-splines on groups (evaluation needs the core only; fitting uses the
+# sparse LM). posegraph: g2o I/O, factors, initialization, generators, marginalization.
+foreach(_comp spline posegraph)
+  add_library(liekit_${_comp} INTERFACE)
+  add_library(liekit::${_comp} ALIAS liekit_${_comp})
+  set_target_properties(liekit_${_comp} PROPERTIES EXPORT_NAME ${_comp})
+  target_link_libraries(liekit_${_comp} INTERFACE liekit::optim)
+  list(APPEND LIEKIT_COMPONENTS ${_comp})
+endforeach()
+unset(_comp)
+
 # --- control: ODEs, control and estimation (later) ----------------------------
 
 # ------------------------------------------------------------------------------
@@ -150,6 +160,11 @@ if(LIEKIT_INSTALL)
     FILE liekitOptimTargets.cmake
     DESTINATION "${LIEKIT_INSTALL_CMAKEDIR}")
   install(FILES cmake/liekitFindCHOLMOD.cmake DESTINATION "${LIEKIT_INSTALL_CMAKEDIR}")
+  install(TARGETS liekit_spline liekit_posegraph EXPORT liekitGeometryTargets)
+  install(EXPORT liekitGeometryTargets
+    NAMESPACE liekit::
+    FILE liekitGeometryTargets.cmake
+    DESTINATION "${LIEKIT_INSTALL_CMAKEDIR}")
 
   configure_package_config_file(
     "${CMAKE_CURRENT_SOURCE_DIR}/cmake/liekitConfig.cmake.in"

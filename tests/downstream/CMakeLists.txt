@@ -33,3 +33,12 @@ if("optim" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
   add_executable(app_optim main_optim.cpp)
   target_link_libraries(app_optim PRIVATE liekit::optim)
 endif()
+
+# spline brings optim with it (the fit uses the sparse LM): ask for spline alone.
+if("spline" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
+  if(NOT TARGET liekit::spline OR NOT TARGET liekit::optim)
+    message(FATAL_ERROR "downstream: find_package(liekit COMPONENTS spline) gave no liekit::spline/optim")
+  endif()
+  add_executable(app_spline main_spline.cpp)
+  target_link_libraries(app_spline PRIVATE liekit::spline)
+endif()

@@ -149,6 +149,7 @@ foreach(f "${prefix}/include/liekit/liekit.hpp"
           "${cmakedir}/liekitConfigVersion.cmake"
           "${cmakedir}/liekitTargets.cmake"
           "${cmakedir}/liekitOptimTargets.cmake"
+          "${cmakedir}/liekitGeometryTargets.cmake"
           "${cmakedir}/liekitFindCHOLMOD.cmake")
   if(NOT EXISTS "${f}")
     message(FATAL_ERROR "install_downstream: ${f} was not installed")
@@ -166,6 +167,7 @@ if(EXPECT_CERES)
   downstream(ceres ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=ceres RUN app app_ceres)
 endif()
 downstream(optim ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=optim RUN app app_optim)
+downstream(spline ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=spline RUN app app_spline)
 
 # --- 4. expected failures -------------------------------------------------------
 downstream_must_fail(badcomponent

@@ -39,6 +39,7 @@
 #include "../detail/checks.hpp"
 #include "../lie_group_base.hpp"
 #include "lm_dense.hpp"
+#include "loss.hpp"
 
 #if __has_include(<ceres/jet.h>)
 #include <ceres/jet.h>
@@ -101,6 +102,19 @@ template <class G>
 void coordinates(const double* x, double* out) {
   Eigen::Map<typename G::Tangent> o(out);
   o = Eigen::Map<const typename G::Group>(x).log();
+}
+
+// e = x (-) mu = log(mu^-1 x) and, when J is not null, de/d(delta) = dr_expinv(e) (column-major).
+template <class G>
+void minus(const double* x, const double* mu, double* e, double* J) {
+  using Group = typename G::Group;
+  typename Group::Jacobian Je;
+  Eigen::Map<typename G::Tangent> out(e);
+  out = Eigen::Map<const Group>(x).rminus(Eigen::Map<const Group>(mu), J ? &Je : nullptr);
+  if (J) {
+    Eigen::Map<typename Group::Jacobian> out_J(J);
+    out_J = Je;
+  }
 }
 
 template <int M, class... Gs>
@@ -210,6 +224,7 @@ class AutoDiff final : public ResidualFunction {
 
 class Problem {
  public:
+  using Minus = void (*)(const double* x, const double* mu, double* e, double* J);
   struct Variable {
     double* data = nullptr;  // the caller's coefficients
     int ambient_size = 0;    // RepSize
@@ -218,10 +233,12 @@ class Problem {
     const void* type = nullptr;
     void (*plus)(const double* x, const double* delta, double* out) = nullptr;
     void (*coordinates)(const double* x, double* out) = nullptr;
+    Minus minus = nullptr;
   };
   struct Block {
-    std::unique_ptr<ResidualFunction> function;
+    std::shared_ptr<const ResidualFunction> function;
     std::vector<int> variables;
+    std::shared_ptr<const Loss> loss;  // null: plain 0.5 |r|^2
   };
 
   Problem() = default;
@@ -243,18 +260,28 @@ class Problem {
   template <LieGroupType G>
   Var<G> add_variable(double* data) {
     static_assert(std::is_same_v<typename G::Scalar, double>, "variables are double");
+    return Var<G>{
+        add_variable_like(Variable{data, G::RepSize, G::Dof, false, problem_detail::type_tag<G>(),
+                                   &problem_detail::plus<G>, &problem_detail::coordinates<G>,
+                                   &problem_detail::minus<G>},
+                          data)};
+  }
+
+  // A variable of the same group as `like` (another problem's), at data; not constant.
+  int add_variable_like(const Variable& like, double* data) {
     liekit::detail::require(data != nullptr, "optim::Problem", "null variable storage");
-    const void* tag = problem_detail::type_tag<G>();
     if (const auto it = index_.find(data); it != index_.end()) {
-      liekit::detail::require(variables_[it->second].type == tag, "optim::Problem",
+      liekit::detail::require(variables_[it->second].type == like.type, "optim::Problem",
                               "storage added again as another group type");
-      return Var<G>{it->second};
+      return it->second;
     }
-    variables_.push_back(Variable{data, G::RepSize, G::Dof, false, tag, &problem_detail::plus<G>,
-                                  &problem_detail::coordinates<G>});
+    Variable v = like;
+    v.data = data;
+    v.constant = false;
+    variables_.push_back(v);
     const int id = static_cast<int>(variables_.size()) - 1;
     index_.emplace(data, id);
-    return Var<G>{id};
+    return id;
   }
 
   // A constant variable keeps its value; its Jacobians are never asked for.
@@ -281,10 +308,18 @@ class Problem {
                      {vars.index...});
   }
 
-  // Any ResidualFunction over variables given by index; sizes are checked.
-  int add_residual(std::unique_ptr<ResidualFunction> function, std::vector<int> variables) {
+  // Any ResidualFunction over variables given by index; sizes are checked.  Shared, so one
+  // function (a marginalization prior, say) can serve several problems.
+  int add_residual(std::shared_ptr<const ResidualFunction> function, std::vector<int> variables) {
     liekit::detail::require(function != nullptr, "optim::Problem", "null residual function");
     return add_block(std::move(function), std::move(variables));
+  }
+
+  // Block k costs 0.5 rho(|r_k|^2) (optim/loss.hpp); null restores the plain square.
+  void set_loss(int k, std::shared_ptr<const Loss> loss) {
+    liekit::detail::require(k >= 0 && k < num_residual_blocks(), "optim::Problem", "block ", k,
+                            " is not in this problem");
+    blocks_[static_cast<std::size_t>(k)].loss = std::move(loss);
   }
 
   int num_variables() const {
@@ -317,7 +352,7 @@ class Problem {
     return variables_[static_cast<std::size_t>(i)];
   }
 
-  int add_block(std::unique_ptr<ResidualFunction> function, std::vector<int> variables) {
+  int add_block(std::shared_ptr<const ResidualFunction> function, std::vector<int> variables) {
     const auto& sizes = function->tangent_sizes();
     liekit::detail::require(sizes.size() == variables.size(), "optim::Problem", "residual reads ",
                             sizes.size(), " variables, given ", variables.size());
@@ -333,7 +368,7 @@ class Problem {
       }
     }
     num_residuals_ += function->num_residuals();
-    blocks_.push_back(Block{std::move(function), std::move(variables)});
+    blocks_.push_back(Block{std::move(function), std::move(variables), nullptr});
     return static_cast<int>(blocks_.size()) - 1;
   }
 
@@ -454,7 +489,9 @@ class Evaluator {
           used += static_cast<std::size_t>(m * problem_.variable(v).tangent_size);
         }
       }
-      if (!b.function->evaluate(xs_.data(), r.data() + row_offset(k), js_.data())) return false;
+      double* rk = r.data() + row_offset(k);
+      if (!b.function->evaluate(xs_.data(), rk, js_.data())) return false;
+      if (b.loss) robustify(*b.loss, b, rk, js_.data());
       if constexpr (with_jacobians) sink(k, static_cast<const double* const*>(js_.data()));
     }
     return true;
@@ -477,6 +514,22 @@ class Evaluator {
   }
 
  private:
+  // r~ = w r, J~ = w J + 2 w' r (r^T J) in place (optim/loss.hpp).
+  void robustify(const Loss& loss, const Problem::Block& b, double* r, double* const* J) const {
+    const int m = b.function->num_residuals();
+    Eigen::Map<Eigen::VectorXd> rv(r, m);
+    double w, dw;
+    loss_detail::weight(loss, rv.squaredNorm(), w, dw);
+    for (std::size_t i = 0; i < b.variables.size(); ++i) {
+      if (J[i] == nullptr) continue;
+      const int dof = problem_.variable(b.variables[i]).tangent_size;
+      Eigen::Map<JacobianBlock<Eigen::Dynamic, Eigen::Dynamic>> Ji(J[i], m, dof);
+      const Eigen::RowVectorXd rJ = rv.transpose() * Ji;
+      Ji = w * Ji + (2 * dw) * rv * rJ;
+    }
+    rv *= w;
+  }
+
   const Problem& problem_;
   std::vector<int> state_offset_, tangent_offset_, row_offset_;
   int state_size_ = 0, tangent_dim_ = 0;

@@ -1,0 +1,71 @@
+// Any optim::ResidualFunction (a marginalization prior, a posegraph factor) as a Ceres cost
+// function, so the same block serves both solvers.  Needs the `ceres` and `optim` components.
+//
+//   ceres_problem.AddResidualBlock(new liekit::optim::CeresResidual(m.prior, {&manifold_se3, ...}),
+//                                  nullptr, blocks...);
+//
+// The function gives right Jacobians J_r (tangent); Ceres wants them in the ambient coefficients
+// and multiplies by PlusJacobian, so the block returns J_r * MinusJacobian(x), which Ceres maps
+// back to J_r exactly (MinusJacobian * PlusJacobian = I for liekit::CeresManifold).
+#pragma once
+
+#include <ceres/cost_function.h>
+#include <ceres/manifold.h>
+
+#include <memory>
+#include <vector>
+
+#include "../ceres.hpp"
+#include "problem.hpp"
+
+namespace liekit::optim {
+
+class CeresResidual final : public ceres::CostFunction {
+ public:
+  // manifolds[i] is the manifold of parameter block i (not owned; it must outlive this).
+  CeresResidual(std::shared_ptr<const ResidualFunction> function,
+                std::vector<const ceres::Manifold*> manifolds)
+      : function_(std::move(function)), manifolds_(std::move(manifolds)) {
+    liekit::detail::require(function_ != nullptr, "optim::CeresResidual", "null function");
+    const auto& sizes = function_->tangent_sizes();
+    liekit::detail::require(sizes.size() == manifolds_.size(), "optim::CeresResidual",
+                            "one manifold per variable");
+    set_num_residuals(function_->num_residuals());
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      liekit::detail::require(manifolds_[i] != nullptr && manifolds_[i]->TangentSize() == sizes[i],
+                              "optim::CeresResidual", "manifold ", i, " does not match");
+      mutable_parameter_block_sizes()->push_back(manifolds_[i]->AmbientSize());
+    }
+  }
+
+  // Allocates its tangent Jacobians per call: Ceres may evaluate blocks from several threads.
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    const auto& sizes = function_->tangent_sizes();
+    const int m = num_residuals();
+    if (J == nullptr) return function_->evaluate(x, r, nullptr);
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jt(
+        sizes.size());
+    std::vector<double*> js(sizes.size(), nullptr);
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      if (J[i] == nullptr) continue;
+      Jt[i].resize(m, sizes[i]);
+      js[i] = Jt[i].data();
+    }
+    if (!function_->evaluate(x, r, js.data())) return false;
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      if (J[i] == nullptr) continue;
+      const int d = sizes[i], a = manifolds_[i]->AmbientSize();
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> M(d, a);
+      if (!manifolds_[i]->MinusJacobian(x[i], M.data())) return false;
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          J[i], m, a) = Jt[i] * M;
+    }
+    return true;
+  }
+
+ private:
+  std::shared_ptr<const ResidualFunction> function_;
+  std::vector<const ceres::Manifold*> manifolds_;
+};
+
+}  // namespace liekit::optim
