@@ -1,8 +1,11 @@
 // Any optim::ResidualFunction (a marginalization prior, a posegraph factor) as a Ceres cost
-// function, so the same block serves both solvers.  Needs the `ceres` and `optim` components.
+// function, so the same block serves both solvers, and a whole optim::Problem copied into a
+// ceres::Problem (same variables in place, same blocks, losses as ceres::LossFunction).  Needs
+// the `ceres` and `optim` components.
 //
 //   ceres_problem.AddResidualBlock(new liekit::optim::CeresResidual(m.prior, {&manifold_se3, ...}),
 //                                  nullptr, blocks...);
+//   liekit::optim::to_ceres(problem, ceres_problem, [&](int) { return &manifold_se3; });
 //
 // The function gives right Jacobians J_r (tangent); Ceres wants them in the ambient coefficients
 // and multiplies by PlusJacobian, so the block returns J_r * MinusJacobian(x), which Ceres maps
@@ -10,7 +13,9 @@
 #pragma once
 
 #include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
 #include <ceres/manifold.h>
+#include <ceres/problem.h>
 
 #include <memory>
 #include <vector>
@@ -42,10 +47,10 @@ class CeresResidual final : public ceres::CostFunction {
   bool Evaluate(double const* const* x, double* r, double** J) const override {
     const auto& sizes = function_->tangent_sizes();
     const int m = num_residuals();
-    if (J == nullptr) return function_->evaluate(x, r, nullptr);
+    std::vector<double*> js(sizes.size(), nullptr);  // the function wants an array of nulls
+    if (J == nullptr) return function_->evaluate(x, r, js.data());
     std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jt(
         sizes.size());
-    std::vector<double*> js(sizes.size(), nullptr);
     for (std::size_t i = 0; i < sizes.size(); ++i) {
       if (J[i] == nullptr) continue;
       Jt[i].resize(m, sizes[i]);
@@ -67,5 +72,42 @@ class CeresResidual final : public ceres::CostFunction {
   std::shared_ptr<const ResidualFunction> function_;
   std::vector<const ceres::Manifold*> manifolds_;
 };
+
+// An optim::Loss for Ceres (which applies its own second-order correction: same objective).
+class CeresLoss final : public ceres::LossFunction {
+ public:
+  explicit CeresLoss(std::shared_ptr<const Loss> loss) : loss_(std::move(loss)) {}
+  void Evaluate(double s, double rho[3]) const override { loss_->evaluate(s, rho); }
+
+ private:
+  std::shared_ptr<const Loss> loss_;
+};
+
+// Adds every variable and block of `problem` to `out` (which must take ownership of cost and
+// loss functions, the default); manifold(i) is the ceres::Manifold of variable i (not owned:
+// use Problem::Options::manifold_ownership = DO_NOT_TAKE_OWNERSHIP when it is shared).
+template <class ManifoldOf>
+void to_ceres(const Problem& problem, ceres::Problem& out, ManifoldOf&& manifold) {
+  std::vector<const ceres::Manifold*> manifolds;
+  for (int i = 0; i < problem.num_variables(); ++i) {
+    const Problem::Variable& v = problem.variable(i);
+    manifolds.push_back(manifold(i));
+    out.AddParameterBlock(v.data, v.ambient_size, const_cast<ceres::Manifold*>(manifolds.back()));
+  }
+  for (int k = 0; k < problem.num_residual_blocks(); ++k) {
+    const Problem::Block& b = problem.block(k);
+    std::vector<const ceres::Manifold*> ms;
+    std::vector<double*> blocks;
+    for (const int i : b.variables) {
+      ms.push_back(manifolds[static_cast<std::size_t>(i)]);
+      blocks.push_back(problem.variable(i).data);
+    }
+    out.AddResidualBlock(new CeresResidual(b.function, std::move(ms)),
+                         b.loss ? new CeresLoss(b.loss) : nullptr, blocks);
+  }
+  for (int i = 0; i < problem.num_variables(); ++i) {
+    if (problem.variable(i).constant) out.SetParameterBlockConstant(problem.variable(i).data);
+  }
+}
 
 }  // namespace liekit::optim
