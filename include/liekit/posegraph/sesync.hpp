@@ -1,0 +1,243 @@
+// The SE-Sync objective (Rosen, Carlone, Bandeira, Leonard, "SE-Sync: a certifiably correct
+// algorithm for synchronization over the special Euclidean group", IJRR 2019):
+//
+//   f(X) = sum_edges  kappa ||R_j - R_i R_ij||_F^2  +  tau ||t_j - t_i - R_i t_ij||^2
+//
+// (no 1/2), with X_k = (t_k, R_k) world from body and the measurement Z_ij = (t_ij, R_ij) ~
+// X_i^-1 X_j.  The scalar weights are read from the edge's information matrix Omega (liekit's
+// tangent order: translation block Omega_tt first, then rotation Omega_rr) as SE-Sync's g2o
+// reader computes them:
+//
+//   tau   = d / trace(Omega_tt^-1)
+//   kappa = Omega_rr                          d = 2 (the 1x1 rotation information)
+//   kappa = 3 / (2 trace(Omega_rr^-1))        d = 3
+//
+// SesyncRelative is f's residual block for optim::Problem on (X_i, X_j), d^2 + d entries:
+//
+//   r = [ sqrt(2 kappa) vec(R_i R_ij - R_j) ;  sqrt(2 tau) (t_i + R_i t_ij - t_j) ]
+//
+// (vec stacks columns), so the Problem's cost 0.5 sum |r|^2 equals f exactly.  Its right
+// Jacobians (X (+) delta = X exp(delta), delta = [v; w]: to first order R -> R (I + hat(w)),
+// t -> t + R v, hat(w) = sum_k w_k G_k with the generators G_k of so(d)):
+//
+//   d r_R / d w_i,k =  sqrt(2 kappa) vec(R_i G_k R_ij)     d r_R / d v_i = 0
+//   d r_t / d w_i,k =  sqrt(2 tau) R_i G_k t_ij            d r_t / d v_i = sqrt(2 tau) R_i
+//   d r_R / d w_j,k = -sqrt(2 kappa) vec(R_j G_k)          d r_R / d v_j = 0
+//   d r_t / d w_j   =  0                                   d r_t / d v_j = -sqrt(2 tau) R_j
+//
+// These are the exact first derivatives: r is affine in each of R_i, t_i, R_j, t_j, and
+// X exp([v; w]) = (t + R v + O(|v||w|), R (I + hat(w) + O(|w|^2))).  G = SE2d or SE3d.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <type_traits>
+#include <vector>
+
+#include "../detail/checks.hpp"
+#include "../lie_group_base.hpp"
+#include "../optim/problem.hpp"
+#include "graph.hpp"
+
+namespace liekit::posegraph {
+
+struct SesyncWeights {
+  double kappa = 0.0;  // rotation weight
+  double tau = 0.0;    // translation weight
+};
+
+namespace sesync_detail {
+
+template <class G>
+constexpr bool is_rigid_motion() {
+  constexpr int d = G::PointDim;
+  return std::is_same_v<typename G::Scalar, double> && (d == 2 || d == 3) &&
+         G::Dof == d + d * (d - 1) / 2 && G::Dim == d + 1;
+}
+
+template <class G>
+using Rotation = Eigen::Matrix<double, G::PointDim, G::PointDim>;
+template <class G>
+using Translation = Eigen::Matrix<double, G::PointDim, 1>;
+
+template <class G>
+Rotation<G> rotation_of(const G& x) {
+  return x.matrix().template topLeftCorner<G::PointDim, G::PointDim>();
+}
+template <class G>
+Translation<G> translation_of(const G& x) {
+  return x.matrix().template topRightCorner<G::PointDim, 1>();
+}
+
+// The generator G_k of so(d) for tangent rotation coordinate k: the rotation block of
+// hat(e_{d + k}), so the library's own hat fixes the convention.
+template <class G>
+Rotation<G> generator(int k) {
+  typename G::Tangent e = G::Tangent::Zero();
+  e(G::PointDim + k) = 1.0;
+  return G::hat(e).template topLeftCorner<G::PointDim, G::PointDim>();
+}
+
+// trace(A^-1) for a symmetric positive-definite A; throws naming the block when A is not.
+template <class Derived>
+double trace_of_inverse(const Eigen::MatrixBase<Derived>& A, const char* where, const char* what) {
+  using Mat = typename Derived::PlainObject;
+  const Mat sym = 0.5 * (A + A.transpose());
+  const Eigen::LLT<Mat> llt(sym);
+  liekit::detail::require(sym.allFinite() && llt.info() == Eigen::Success, where, what,
+                          " of the information matrix is not positive definite");
+  const Mat inv = llt.solve(Mat::Identity());
+  return inv.trace();
+}
+
+// tau = d / trace(Omega_tt^-1).
+template <class G>
+double tau_of(const Edge<G>& e, const char* where) {
+  constexpr int d = G::PointDim;
+  return d / trace_of_inverse(e.information.template topLeftCorner<d, d>(), where,
+                              "the translation block");
+}
+
+// kappa = Omega_rr (d = 2) or 3 / (2 trace(Omega_rr^-1)) (d = 3).
+template <class G>
+double kappa_of(const Edge<G>& e, const char* where) {
+  constexpr int d = G::PointDim, r = G::Dof - d;
+  if constexpr (d == 2) {
+    const double k = e.information(d, d);
+    liekit::detail::require(std::isfinite(k) && k > 0, where,
+                            "the rotation information of an edge is not positive");
+    return k;
+  } else {
+    return 3.0 / (2.0 * trace_of_inverse(e.information.template bottomRightCorner<r, r>(), where,
+                                         "the rotation block"));
+  }
+}
+
+template <class G>
+void check_edge(const Edge<G>& e, int n, const char* where) {
+  liekit::detail::require(e.i >= 0 && e.i < n && e.j >= 0 && e.j < n, where, "edge (", e.i, ", ",
+                          e.j, ") names a pose outside 0..", n - 1);
+}
+
+}  // namespace sesync_detail
+
+// SE-Sync's weights of an edge from its information matrix (see the top of the file); throws
+// std::invalid_argument when a block it inverts is not positive definite.
+template <LieGroupType G>
+SesyncWeights sesync_weights(const Edge<G>& edge) {
+  static_assert(sesync_detail::is_rigid_motion<G>(), "sesync_weights needs SE2d or SE3d");
+  return SesyncWeights{sesync_detail::kappa_of(edge, "posegraph::sesync_weights"),
+                       sesync_detail::tau_of(edge, "posegraph::sesync_weights")};
+}
+
+// f(poses) = sum kappa ||R_j - R_i R_ij||_F^2 + tau ||t_j - t_i - R_i t_ij||^2 over the edges of
+// graph (no 1/2).  Throws std::invalid_argument when poses does not have one element per pose
+// of the graph or an edge names a pose outside it.
+template <LieGroupType G>
+double sesync_cost(const Graph<G>& graph, const std::vector<G>& poses) {
+  static_assert(sesync_detail::is_rigid_motion<G>(), "sesync_cost needs SE2d or SE3d");
+  using namespace sesync_detail;
+  constexpr const char* where = "posegraph::sesync_cost";
+  const int n = static_cast<int>(poses.size());
+  liekit::detail::require(n == graph.num_poses(), where, "given ", n, " poses for a graph of ",
+                          graph.num_poses());
+  double f = 0.0;
+  for (const Edge<G>& e : graph.edges) {
+    check_edge(e, n, where);
+    const SesyncWeights w{kappa_of(e, where), tau_of(e, where)};
+    const G& xi = poses[static_cast<std::size_t>(e.i)];
+    const G& xj = poses[static_cast<std::size_t>(e.j)];
+    const Rotation<G> Ri = rotation_of(xi);
+    f += w.kappa * (rotation_of(xj) - Ri * rotation_of(e.measurement)).squaredNorm() +
+         w.tau * (translation_of(xj) - translation_of(xi) - Ri * translation_of(e.measurement))
+                     .squaredNorm();
+  }
+  return f;
+}
+
+// The residual block of one edge of f for optim::Problem (see the top of the file):
+//   problem.add_analytic_residual<SesyncRelative<G>::M>(SesyncRelative<G>(edge), vi, vj);
+template <LieGroupType G_>
+struct SesyncRelative {
+  using G = typename G_::Group;
+  static_assert(sesync_detail::is_rigid_motion<G>(), "SesyncRelative needs SE2d or SE3d");
+  static constexpr int d = G::PointDim;
+  static constexpr int M = d * d + d;  // vec of the rotation residual, then the translation's
+  using Residual = Eigen::Matrix<double, M, 1>;
+  using Jacobian = Eigen::Matrix<double, M, G::Dof>;
+  using Rotation = sesync_detail::Rotation<G>;
+  using Translation = sesync_detail::Translation<G>;
+
+  SesyncRelative(const G& measurement, const SesyncWeights& weights)
+      : R_ij(sesync_detail::rotation_of(measurement)),
+        t_ij(sesync_detail::translation_of(measurement)),
+        sqrt_2kappa(std::sqrt(2.0 * weights.kappa)),
+        sqrt_2tau(std::sqrt(2.0 * weights.tau)) {
+    liekit::detail::require(weights.kappa >= 0 && weights.tau >= 0, "posegraph::SesyncRelative",
+                            "the weights must be non-negative");
+    for (int k = 0; k < G::Dof - d; ++k) {
+      generators[static_cast<std::size_t>(k)] = sesync_detail::generator<G>(k);
+    }
+  }
+  explicit SesyncRelative(const Edge<G>& edge)
+      : SesyncRelative(edge.measurement, sesync_weights(edge)) {}
+
+  bool operator()(const G& xi, const G& xj, Residual& r, Jacobian* Ji, Jacobian* Jj) const {
+    const Rotation Ri = sesync_detail::rotation_of(xi), Rj = sesync_detail::rotation_of(xj);
+    const Translation ti = sesync_detail::translation_of(xi);
+    const Translation tj = sesync_detail::translation_of(xj);
+    const Rotation rot = Ri * R_ij - Rj;
+    r.template head<d * d>() =
+        sqrt_2kappa * Eigen::Map<const Eigen::Matrix<double, d * d, 1>>(rot.data());
+    r.template tail<d>() = sqrt_2tau * (ti + Ri * t_ij - tj);
+    if (Ji) {
+      Ji->setZero();
+      Ji->template bottomLeftCorner<d, d>() = sqrt_2tau * Ri;
+      for (int k = 0; k < G::Dof - d; ++k) {
+        const Rotation RiG = Ri * generators[static_cast<std::size_t>(k)];
+        const Rotation dR = RiG * R_ij;
+        Ji->col(d + k).template head<d * d>() =
+            sqrt_2kappa * Eigen::Map<const Eigen::Matrix<double, d * d, 1>>(dR.data());
+        Ji->col(d + k).template tail<d>() = sqrt_2tau * (RiG * t_ij);
+      }
+    }
+    if (Jj) {
+      Jj->setZero();
+      Jj->template bottomLeftCorner<d, d>() = -sqrt_2tau * Rj;
+      for (int k = 0; k < G::Dof - d; ++k) {
+        const Rotation dR = Rj * generators[static_cast<std::size_t>(k)];
+        Jj->col(d + k).template head<d * d>() =
+            -sqrt_2kappa * Eigen::Map<const Eigen::Matrix<double, d * d, 1>>(dR.data());
+      }
+    }
+    return true;
+  }
+
+  Rotation R_ij;
+  Translation t_ij;
+  double sqrt_2kappa, sqrt_2tau;
+  std::array<Rotation, G::Dof - d> generators;
+};
+
+// One SesyncRelative block per edge of graph, on vars[i], vars[j] (vars[k] is the problem's
+// variable of pose k; the caller adds the variables and fixes the gauge).  Throws
+// std::invalid_argument when vars does not have one entry per pose or an edge is out of range.
+template <LieGroupType G>
+void add_sesync_residuals(optim::Problem& problem, const Graph<G>& graph,
+                          const std::vector<optim::Var<G>>& vars) {
+  constexpr const char* where = "posegraph::add_sesync_residuals";
+  const int n = graph.num_poses();
+  liekit::detail::require(static_cast<int>(vars.size()) == n, where, "given ", vars.size(),
+                          " variables for a graph of ", n, " poses");
+  for (const Edge<G>& e : graph.edges) {
+    sesync_detail::check_edge(e, n, where);
+    problem.add_analytic_residual<SesyncRelative<G>::M>(SesyncRelative<G>(e),
+                                                        vars[static_cast<std::size_t>(e.i)],
+                                                        vars[static_cast<std::size_t>(e.j)]);
+  }
+}
+
+}  // namespace liekit::posegraph
