@@ -91,3 +91,25 @@ if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_spline.cpp
     COMMAND bench_spline --benchmark_min_time=0.001 --benchmark_filter=SO3/K3)
   set_tests_properties(bench_spline_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
+
+# posegraph: a g2o file solved by liekit's sparse LM or by Ceres, one JSON line (see its header);
+# also writes synthetic graphs.  Smoke test: a generated 2D grid, generated and solved.
+if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/posegraph.cpp")
+  add_executable(posegraph posegraph.cpp)
+  target_link_libraries(posegraph PRIVATE liekit::posegraph liekit::ceres)
+  liekit_target_defaults(posegraph)
+  if(LIEKIT_BENCH_NATIVE AND NOT MSVC)
+    target_compile_options(posegraph PRIVATE -O3 -march=native)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      target_compile_options(posegraph PRIVATE -Wno-maybe-uninitialized)
+    endif()
+  endif()
+  set(_pg "${CMAKE_CURRENT_BINARY_DIR}/posegraph_smoke_grid.g2o")
+  add_test(NAME posegraph_generate
+    COMMAND posegraph --generate grid --dim 2 --poses 300 --seed 2 --out "${_pg}")
+  add_test(NAME posegraph_smoke COMMAND posegraph "${_pg}" --max-iterations 20)
+  set_tests_properties(posegraph_generate PROPERTIES LABELS bench TIMEOUT 120
+                       FIXTURES_SETUP posegraph_grid)
+  set_tests_properties(posegraph_smoke PROPERTIES LABELS bench TIMEOUT 120
+                       FIXTURES_REQUIRED posegraph_grid PASS_REGULAR_EXPRESSION "\"final_cost\"")
+endif()

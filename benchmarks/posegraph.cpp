@@ -1,0 +1,264 @@
+// posegraph: solve a g2o pose graph with liekit's sparse LM or with Ceres, print one JSON line.
+//
+//   posegraph FILE.g2o [--solver liekit|ceres] [--objective liekit|sesync]
+//             [--init file|chordal] [--loss none|huber:D|cauchy:C] [--out OUT.g2o]
+//             [--threads N] [--max-iterations N]
+//   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
+//             [--seed S] [--outliers FRACTION]
+//
+// Objectives (both over the same pose variables):
+//   liekit  0.5 sum_e r_e^T Omega_e r_e,  r_e = log(Z_e^-1 X_i^-1 X_j)  (posegraph/graph.hpp; the
+//           file's information read on the rotation vector, as GTSAM and the Ceres examples do)
+//   sesync  sum_e kappa_e |R_j - R_i R_ij|_F^2 + tau_e |t_j - t_i - R_i t_ij|^2 (Rosen et al.,
+//           IJRR 2019, weights as SE-Sync's reader computes them: posegraph/sesync.hpp)
+// "initial_cost" and "final_cost" are the liekit objective, "sesync_cost" the SE-Sync one, both
+// at the start and at the result whichever objective was minimized.  "outliers" counts edges
+// whose r^T Omega r exceeds the 0.999 quantile of chi^2 with dof(G) degrees of freedom at the
+// result.  Exit status 1 with the error on stderr for a bad file or bad arguments.
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "liekit/ceres.hpp"
+#include "liekit/optim/ceres_residual.hpp"
+#include "liekit/optim/lm_sparse.hpp"
+#include "liekit/optim/residuals.hpp"
+#include "liekit/posegraph/g2o.hpp"
+#include "liekit/posegraph/initialization.hpp"
+#include "liekit/posegraph/sesync.hpp"
+#include "liekit/posegraph/synthetic.hpp"
+
+namespace {
+
+namespace pg = liekit::posegraph;
+namespace optim = liekit::optim;
+
+struct Arguments {
+  std::string file, solver = "liekit", objective = "liekit", init = "file", loss = "none", out;
+  std::string generate;
+  int threads = 1, max_iterations = 100, dim = 3, poses = 2500;
+  unsigned long long seed = 1;
+  double outliers = 0.0;
+};
+
+[[noreturn]] void fail(const std::string& message) {
+  throw std::invalid_argument(message);
+}
+
+Arguments parse(int argc, char** argv) {
+  Arguments a;
+  const auto value = [&](int& i) -> std::string {
+    if (i + 1 >= argc) fail(std::string("posegraph: ") + argv[i] + " needs a value");
+    return argv[++i];
+  };
+  const auto integer = [&](int& i) {
+    const std::string v = value(i);
+    std::size_t used = 0;
+    const long x = std::stol(v, &used);
+    if (used != v.size()) fail("posegraph: not an integer: " + v);
+    return x;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--solver") {
+      a.solver = value(i);
+    } else if (arg == "--objective") {
+      a.objective = value(i);
+    } else if (arg == "--init") {
+      a.init = value(i);
+    } else if (arg == "--loss") {
+      a.loss = value(i);
+    } else if (arg == "--out") {
+      a.out = value(i);
+    } else if (arg == "--threads") {
+      a.threads = static_cast<int>(integer(i));
+    } else if (arg == "--max-iterations") {
+      a.max_iterations = static_cast<int>(integer(i));
+    } else if (arg == "--generate") {
+      a.generate = value(i);
+    } else if (arg == "--dim") {
+      a.dim = static_cast<int>(integer(i));
+    } else if (arg == "--poses") {
+      a.poses = static_cast<int>(integer(i));
+    } else if (arg == "--seed") {
+      a.seed = static_cast<unsigned long long>(integer(i));
+    } else if (arg == "--outliers") {
+      a.outliers = std::stod(value(i));
+    } else if (!arg.empty() && arg[0] == '-') {
+      fail("posegraph: unknown option " + arg);
+    } else if (a.file.empty()) {
+      a.file = arg;
+    } else {
+      fail("posegraph: more than one input file");
+    }
+  }
+  if (a.generate.empty() && a.file.empty()) fail("posegraph: no input file (see the header)");
+  if (a.solver != "liekit" && a.solver != "ceres") fail("posegraph: --solver liekit|ceres");
+  if (a.objective != "liekit" && a.objective != "sesync")
+    fail("posegraph: --objective liekit|sesync");
+  if (a.init != "file" && a.init != "chordal") fail("posegraph: --init file|chordal");
+  if (a.threads < 1 || a.max_iterations < 1) fail("posegraph: --threads and --max-iterations >= 1");
+  if (a.dim != 2 && a.dim != 3) fail("posegraph: --dim 2|3");
+  return a;
+}
+
+std::shared_ptr<const optim::Loss> make_loss(const std::string& spec) {
+  if (spec == "none") return nullptr;
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos) fail("posegraph: --loss none|huber:D|cauchy:C");
+  const std::string kind = spec.substr(0, colon);
+  const double scale = std::stod(spec.substr(colon + 1));
+  if (kind == "huber") return std::make_shared<optim::HuberLoss>(scale);
+  if (kind == "cauchy") return std::make_shared<optim::CauchyLoss>(scale);
+  fail("posegraph: --loss none|huber:D|cauchy:C");
+}
+
+template <class G>
+double liekit_cost(const pg::Graph<G>& graph, const std::vector<G>& x, int* outliers = nullptr) {
+  // chi^2 0.999 quantiles for 3 and 6 degrees of freedom (standard tables).
+  const double threshold = G::Dof == 3 ? 16.266 : 22.458;
+  double cost = 0;
+  int count = 0;
+  for (const auto& e : graph.edges) {
+    const typename G::Tangent r =
+        e.measurement
+            .between(x[static_cast<std::size_t>(e.i)].between(x[static_cast<std::size_t>(e.j)]))
+            .log();
+    const double chi2 = r.dot(e.information * r);
+    cost += 0.5 * chi2;
+    count += chi2 > threshold;
+  }
+  if (outliers) *outliers = count;
+  return cost;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+template <class G>
+int run(const Arguments& a) {
+  pg::G2oFile<G> file = pg::read_g2o<G>(a.file);
+  for (const std::string& w : file.warnings) std::cerr << "warning: " << w << "\n";
+  const pg::Graph<G>& graph = file.graph;
+  std::vector<G> x = a.init == "chordal" ? pg::chordal_initial(graph) : graph.initial;
+  const double initial_cost = liekit_cost(graph, x);
+  const double initial_sesync = pg::sesync_cost(graph, x);
+
+  optim::Problem problem;
+  std::vector<optim::Var<G>> vars;
+  for (G& xi : x) vars.push_back(problem.add_variable(xi));
+  if (graph.fixed.empty()) {
+    problem.set_constant(vars.front());  // the gauge: pose 0 stays where it starts
+  } else {
+    for (const int i : graph.fixed) problem.set_constant(vars[static_cast<std::size_t>(i)]);
+  }
+  if (a.objective == "sesync") {
+    pg::add_sesync_residuals(problem, graph, vars);
+  } else {
+    for (const auto& e : graph.edges) {
+      optim::add_relative_pose(problem, vars[static_cast<std::size_t>(e.i)],
+                               vars[static_cast<std::size_t>(e.j)], e.measurement,
+                               e.sqrt_information);
+    }
+  }
+  if (const auto loss = make_loss(a.loss)) {
+    for (int k = 0; k < problem.num_residual_blocks(); ++k) problem.set_loss(k, loss);
+  }
+
+  int iterations = 0;
+  std::string termination;
+  const auto start = std::chrono::steady_clock::now();
+  if (a.solver == "liekit") {
+    optim::SparseOptions o;
+    o.max_iterations = a.max_iterations;
+    const auto s = optim::solve_sparse(problem, o);
+    iterations = s.iterations;
+    termination = s.message;
+  } else {
+    liekit::CeresManifold<G> manifold;
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem cp(po);
+    optim::to_ceres(problem, cp, [&](int) { return &manifold; });
+    ceres::Solver::Options o;
+    o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    o.max_num_iterations = a.max_iterations;
+    o.num_threads = a.threads;
+    ceres::Solver::Summary s;
+    ceres::Solve(o, &cp, &s);
+    iterations = static_cast<int>(s.iterations.size()) - 1;
+    termination = s.message;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int outliers = 0;
+  const double final_cost = liekit_cost(graph, x, &outliers);
+  if (!a.out.empty()) pg::write_g2o(a.out, graph, x);
+
+  std::printf(
+      "{\"file\": %s, \"dim\": %d, \"poses\": %d, \"edges\": %zu, \"solver\": %s, \"objective\": "
+      "%s, "
+      "\"init\": %s, \"initial_cost\": %.10g, \"final_cost\": %.10g, \"initial_sesync_cost\": "
+      "%.10g, \"sesync_cost\": %.10g, \"outliers\": %d, \"iterations\": %d, \"time_s\": %.4f, "
+      "\"termination\": %s}\n",
+      json_string(a.file).c_str(), G::PointDim, graph.num_poses(), graph.edges.size(),
+      json_string(a.solver).c_str(), json_string(a.objective).c_str(), json_string(a.init).c_str(),
+      initial_cost, final_cost, initial_sesync, pg::sesync_cost(graph, x), outliers, iterations,
+      seconds, json_string(termination).c_str());
+  return 0;
+}
+
+template <class G>
+int generate(const Arguments& a) {
+  if (a.out.empty()) fail("posegraph: --generate needs --out FILE.g2o");
+  pg::GeneratorOptions o;
+  if (a.generate == "sphere") {
+    o.shape = pg::Shape::Sphere;
+  } else if (a.generate == "torus") {
+    o.shape = pg::Shape::Torus;
+  } else if (a.generate == "grid") {
+    o.shape = pg::Shape::Grid;
+  } else if (a.generate == "manhattan") {
+    o.shape = pg::Shape::Manhattan;
+  } else {
+    fail("posegraph: --generate sphere|torus|grid|manhattan");
+  }
+  o.num_poses = a.poses;
+  o.seed = a.seed;
+  o.outlier_fraction = a.outliers;
+  const auto g = pg::make_graph<G>(o);
+  pg::write_g2o(a.out, g.graph, g.graph.initial);
+  std::printf(
+      "{\"generated\": %s, \"dim\": %d, \"poses\": %d, \"edges\": %zu, \"outliers\": %zu}\n",
+      json_string(a.out).c_str(), G::PointDim, g.graph.num_poses(), g.graph.edges.size(),
+      g.outliers.size());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Arguments a = parse(argc, argv);
+    if (!a.generate.empty()) {
+      return a.dim == 2 ? generate<liekit::SE2d>(a) : generate<liekit::SE3d>(a);
+    }
+    return pg::g2o_dimension(a.file) == 2 ? run<liekit::SE2d>(a) : run<liekit::SE3d>(a);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+}
