@@ -113,3 +113,8 @@ if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/posegraph.cpp")
   set_tests_properties(posegraph_smoke PROPERTIES LABELS bench TIMEOUT 120
                        FIXTURES_REQUIRED posegraph_grid PASS_REGULAR_EXPRESSION "\"final_cost\"")
 endif()
+if(TARGET posegraph)
+  # A missing file is an error on stderr and a non-zero exit status.
+  add_test(NAME posegraph_bad_file COMMAND posegraph "${CMAKE_CURRENT_BINARY_DIR}/no_such_file.g2o")
+  set_tests_properties(posegraph_bad_file PROPERTIES LABELS bench TIMEOUT 60 WILL_FAIL TRUE)
+endif()

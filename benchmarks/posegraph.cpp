@@ -1,6 +1,6 @@
 // posegraph: solve a g2o pose graph with liekit's sparse LM or with Ceres, print one JSON line.
 //
-//   posegraph FILE.g2o [--solver liekit|ceres] [--objective liekit|sesync]
+//   posegraph FILE.g2o [--solver liekit|ceres|ceres-example] [--objective liekit|sesync]
 //             [--init file|chordal] [--loss none|huber:D|cauchy:C] [--out OUT.g2o]
 //             [--threads N] [--max-iterations N]
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
@@ -11,18 +11,33 @@
 //           file's information read on the rotation vector, as GTSAM and the Ceres examples do)
 //   sesync  sum_e kappa_e |R_j - R_i R_ij|_F^2 + tau_e |t_j - t_i - R_i t_ij|^2 (Rosen et al.,
 //           IJRR 2019, weights as SE-Sync's reader computes them: posegraph/sesync.hpp)
-// "initial_cost" and "final_cost" are the liekit objective, "sesync_cost" the SE-Sync one, both
-// at the start and at the result whichever objective was minimized.  "outliers" counts edges
+// "initial_cost" and "final_cost" are the liekit objective, "initial_sesync_cost" and
+// "sesync_cost" the SE-Sync one, at the file's initial guess and at the result, whichever
+// objective was minimized.  "time_s" is the wall time of the solve (with the chordal start and,
+// for Ceres, building its problem), not of reading the file.  "outliers" counts edges
 // whose r^T Omega r exceeds the 0.999 quantile of chi^2 with dof(G) degrees of freedom at the
 // result.  Exit status 1 with the error on stderr for a bad file or bad arguments.
+//
+// Solvers: liekit (optim::solve_sparse, CHOLMOD), ceres (the same Problem through
+// optim::to_ceres: liekit::CeresManifold, analytic Jacobians, SPARSE_NORMAL_CHOLESKY), and
+// ceres-example: Ceres set up as its pose_graph_2d / pose_graph_3d examples do it (positions,
+// yaw with a normalizing angle manifold or Eigen quaternions with EigenQuaternionManifold,
+// autodiff; residual [p_err; theta_err] in 2D, [p_err; 2 vec(q_err)] in 3D), including their
+// weighting by information.llt().matrixL(), which is only the square root of the information
+// for diagonal matrices (L r instead of L^T r): for the other files it is another objective.
+// It ignores --objective, --loss and --init chordal.
+#include <ceres/autodiff_manifold.h>
 #include <ceres/ceres.h>
 
+#include <Eigen/Cholesky>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -100,7 +115,9 @@ Arguments parse(int argc, char** argv) {
     }
   }
   if (a.generate.empty() && a.file.empty()) fail("posegraph: no input file (see the header)");
-  if (a.solver != "liekit" && a.solver != "ceres") fail("posegraph: --solver liekit|ceres");
+  if (a.solver != "liekit" && a.solver != "ceres" && a.solver != "ceres-example") {
+    fail("posegraph: --solver liekit|ceres|ceres-example");
+  }
   if (a.objective != "liekit" && a.objective != "sesync")
     fail("posegraph: --objective liekit|sesync");
   if (a.init != "file" && a.init != "chordal") fail("posegraph: --init file|chordal");
@@ -148,14 +165,140 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
+// ---- Ceres as its pose-graph examples set it up ------------------------------------------------
+
+double normalize_angle(double a) {
+  return a - 2 * std::numbers::pi * std::floor((a + std::numbers::pi) / (2 * std::numbers::pi));
+}
+template <class T>
+T normalize_angle(const T& a) {
+  using std::floor;
+  const T two_pi(2 * std::numbers::pi);
+  return a - two_pi * floor((a + T(std::numbers::pi)) / two_pi);
+}
+
+struct AnglePlus {
+  template <class T>
+  bool Plus(const T* x, const T* delta, T* out) const {
+    *out = normalize_angle(*x + *delta);
+    return true;
+  }
+  template <class T>
+  bool Minus(const T* y, const T* x, T* out) const {
+    *out = normalize_angle(*y - *x);
+    return true;
+  }
+};
+
+struct Example2d {
+  Eigen::Vector3d z;  // x, y, yaw of the measurement
+  Eigen::Matrix3d L;  // information.llt().matrixL(), as the example
+  template <class T>
+  bool operator()(const T* xa, const T* ya, const T* ta, const T* xb, const T* yb, const T* tb,
+                  T* r) const {
+    using std::cos;
+    using std::sin;
+    const T dx = *xb - *xa, dy = *yb - *ya;
+    Eigen::Matrix<T, 3, 1> e;
+    e(0) = cos(*ta) * dx + sin(*ta) * dy - T(z(0));
+    e(1) = -sin(*ta) * dx + cos(*ta) * dy - T(z(1));
+    e(2) = normalize_angle(*tb - *ta - T(z(2)));
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> out(r);
+    out = L.cast<T>() * e;
+    return true;
+  }
+};
+
+struct Example3d {
+  Eigen::Vector3d zp;
+  Eigen::Quaterniond zq;
+  Eigen::Matrix<double, 6, 6> L;
+  template <class T>
+  bool operator()(const T* pa, const T* qa, const T* pb, const T* qb, T* r) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> Pa(pa), Pb(pb);
+    const Eigen::Map<const Eigen::Quaternion<T>> Qa(qa), Qb(qb);
+    const Eigen::Quaternion<T> qa_inv = Qa.conjugate();
+    const Eigen::Quaternion<T> q_ab = qa_inv * Qb;
+    const Eigen::Quaternion<T> dq = zq.cast<T>() * q_ab.conjugate();
+    Eigen::Matrix<T, 6, 1> e;
+    e.template head<3>() = qa_inv * (Pb - Pa) - zp.cast<T>();
+    e.template tail<3>() = T(2) * dq.vec();
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> out(r);
+    out = L.cast<T>() * e;
+    return true;
+  }
+};
+
+template <class G>
+ceres::Solver::Summary solve_like_example(const pg::Graph<G>& graph, std::vector<G>& x,
+                                          const Arguments& a) {
+  ceres::Problem problem;
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  o.max_num_iterations = a.max_iterations;
+  o.num_threads = a.threads;
+  ceres::Solver::Summary s;
+  if constexpr (G::Dof == 3) {
+    std::vector<Eigen::Vector3d> v(x.size());  // x, y, yaw
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      v[i] << x[i].translation(), x[i].angle();
+    }
+    ceres::Manifold* angle = new ceres::AutoDiffManifold<AnglePlus, 1, 1>;
+    for (const auto& e : graph.edges) {
+      Example2d f{Eigen::Vector3d(e.measurement.translation()(0), e.measurement.translation()(1),
+                                  e.measurement.angle()),
+                  e.information.llt().matrixL()};
+      double* A = v[static_cast<std::size_t>(e.i)].data();
+      double* B = v[static_cast<std::size_t>(e.j)].data();
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<Example2d, 3, 1, 1, 1, 1, 1, 1>(new Example2d(f)),
+          nullptr, A, A + 1, A + 2, B, B + 1, B + 2);
+      problem.SetManifold(A + 2, angle);
+      problem.SetManifold(B + 2, angle);
+    }
+    for (int k = 0; k < 3; ++k) problem.SetParameterBlockConstant(v[0].data() + k);
+    ceres::Solve(o, &problem, &s);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      x[i] = G::from_xy_theta(v[i](0), v[i](1), v[i](2));
+    }
+  } else {
+    std::vector<Eigen::Vector3d> p(x.size());
+    std::vector<Eigen::Quaterniond> q(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      p[i] = x[i].translation();
+      q[i] = x[i].quaternion();
+    }
+    ceres::Manifold* quaternion = new ceres::EigenQuaternionManifold;
+    for (const auto& e : graph.edges) {
+      Example3d f{e.measurement.translation(), e.measurement.quaternion(),
+                  e.information.llt().matrixL()};
+      const auto i = static_cast<std::size_t>(e.i), j = static_cast<std::size_t>(e.j);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<Example3d, 6, 3, 4, 3, 4>(new Example3d(f)), nullptr,
+          p[i].data(), q[i].coeffs().data(), p[j].data(), q[j].coeffs().data());
+      problem.SetManifold(q[i].coeffs().data(), quaternion);
+      problem.SetManifold(q[j].coeffs().data(), quaternion);
+    }
+    problem.SetParameterBlockConstant(p[0].data());
+    problem.SetParameterBlockConstant(q[0].coeffs().data());
+    ceres::Solve(o, &problem, &s);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const Eigen::Quaterniond qn = q[i].normalized();
+      x[i] = G::from_xyz_qxyzw(p[i](0), p[i](1), p[i](2), qn.x(), qn.y(), qn.z(), qn.w());
+    }
+  }
+  return s;
+}
+
 template <class G>
 int run(const Arguments& a) {
   pg::G2oFile<G> file = pg::read_g2o<G>(a.file);
   for (const std::string& w : file.warnings) std::cerr << "warning: " << w << "\n";
   const pg::Graph<G>& graph = file.graph;
+  const double initial_cost = liekit_cost(graph, graph.initial);
+  const double initial_sesync = pg::sesync_cost(graph, graph.initial);
+  const auto start = std::chrono::steady_clock::now();  // the chordal start counts as solve time
   std::vector<G> x = a.init == "chordal" ? pg::chordal_initial(graph) : graph.initial;
-  const double initial_cost = liekit_cost(graph, x);
-  const double initial_sesync = pg::sesync_cost(graph, x);
 
   optim::Problem problem;
   std::vector<optim::Var<G>> vars;
@@ -180,8 +323,11 @@ int run(const Arguments& a) {
 
   int iterations = 0;
   std::string termination;
-  const auto start = std::chrono::steady_clock::now();
-  if (a.solver == "liekit") {
+  if (a.solver == "ceres-example") {
+    const auto s = solve_like_example(graph, x, a);
+    iterations = static_cast<int>(s.iterations.size()) - 1;
+    termination = s.message;
+  } else if (a.solver == "liekit") {
     optim::SparseOptions o;
     o.max_iterations = a.max_iterations;
     const auto s = optim::solve_sparse(problem, o);
@@ -212,7 +358,7 @@ int run(const Arguments& a) {
       "{\"file\": %s, \"dim\": %d, \"poses\": %d, \"edges\": %zu, \"solver\": %s, \"objective\": "
       "%s, "
       "\"init\": %s, \"initial_cost\": %.10g, \"final_cost\": %.10g, \"initial_sesync_cost\": "
-      "%.10g, \"sesync_cost\": %.10g, \"outliers\": %d, \"iterations\": %d, \"time_s\": %.4f, "
+      "%.10g, \"sesync_cost\": %.10g, \"outliers\": %d, \"iterations\": %d, \"time_s\": %.6f, "
       "\"termination\": %s}\n",
       json_string(a.file).c_str(), G::PointDim, graph.num_poses(), graph.edges.size(),
       json_string(a.solver).c_str(), json_string(a.objective).c_str(), json_string(a.init).c_str(),

@@ -29,3 +29,17 @@ for name in "${examples[@]}"; do
   echo "==== $name ===="
   "$exe"
 done
+
+# Pose graphs: a generated sphere of 2500 poses (the shape of sphere2500) solved by liekit and
+# by Ceres on the same problem; one JSON row each (see benchmarks/posegraph.cpp).
+pg="build/default/benchmarks/posegraph"
+if [[ -x "$pg" ]]; then
+  echo
+  echo "==== posegraph (generated sphere, 2500 poses) ===="
+  "$pg" --generate sphere --dim 3 --poses 2500 --seed 1 --out build/default/demo_sphere.g2o
+  for solver in liekit ceres; do
+    OMP_NUM_THREADS=1 "$pg" build/default/demo_sphere.g2o --solver "$solver"
+  done
+else
+  echo "demo: $pg was not built (Google Benchmark or Ceres missing)" >&2
+fi

@@ -1,0 +1,193 @@
+// Solving pose graphs: the chi^2 report against closed forms, robust losses against outliers
+// (with the report finding them), liekit's sparse LM and Ceres on the same Problem giving the
+// same answer, and, where the shared data is present, SE-Sync's certified optima (Rosen et al.,
+// IJRR 2019) reached with --objective sesync's residuals.
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "liekit/ceres.hpp"
+#include "liekit/optim/ceres_residual.hpp"
+#include "liekit/optim/lm_sparse.hpp"
+#include "liekit/optim/residuals.hpp"
+#include "liekit/posegraph/g2o.hpp"
+#include "liekit/posegraph/report.hpp"
+#include "liekit/posegraph/sesync.hpp"
+#include "liekit/posegraph/synthetic.hpp"
+
+namespace {
+
+namespace pg = liekit::posegraph;
+namespace optim = liekit::optim;
+using liekit::SE2d;
+using liekit::SE3d;
+
+// Closed forms: k = 2 has CDF 1 - exp(-x/2); k = 1 has erf(sqrt(x/2)).  The series and the
+// continued fraction are accurate to rounding, the quantile's bisection to 1e-12.
+TEST(PosegraphReport, Chi2AgainstClosedForms) {
+  for (const double x : {0.01, 0.5, 2.0, 3.9, 10.0, 40.0}) {
+    EXPECT_NEAR(pg::chi2_cdf(x, 2), 1 - std::exp(-x / 2), 1e-14) << x;
+    EXPECT_NEAR(pg::chi2_cdf(x, 1), std::erf(std::sqrt(x / 2)), 1e-14) << x;
+    // k + 2 from k by the recurrence P(a+1, z) = P(a, z) - z^a e^-z / Gamma(a+1), a = k/2.
+    for (const int k : {1, 3, 6}) {
+      const double a = 0.5 * k, z = 0.5 * x;
+      const double step = std::exp(a * std::log(z) - z - std::lgamma(a + 1));
+      EXPECT_NEAR(pg::chi2_cdf(x, k + 2), pg::chi2_cdf(x, k) - step, 1e-13) << x << " " << k;
+    }
+  }
+  for (const double p : {0.5, 0.95, 0.999}) {
+    EXPECT_NEAR(pg::chi2_quantile(p, 2), -2 * std::log(1 - p), 1e-10) << p;
+  }
+  EXPECT_EQ(pg::chi2_cdf(0.0, 3), 0.0);
+  EXPECT_THROW(pg::chi2_quantile(1.0, 3), std::invalid_argument);
+}
+
+template <class G>
+std::vector<optim::Var<G>> build(optim::Problem& p, const pg::Graph<G>& graph, std::vector<G>& x,
+                                 std::shared_ptr<const optim::Loss> loss = nullptr) {
+  std::vector<optim::Var<G>> v;
+  for (G& xi : x) v.push_back(p.add_variable(xi));
+  p.set_constant(v[0]);
+  for (const auto& e : graph.edges) {
+    const int k = optim::add_relative_pose(p, v[static_cast<std::size_t>(e.i)],
+                                           v[static_cast<std::size_t>(e.j)], e.measurement,
+                                           e.sqrt_information);
+    if (loss) p.set_loss(k, loss);
+  }
+  return v;
+}
+
+template <class G>
+double rms_error(const std::vector<G>& x, const std::vector<G>& truth) {
+  double s = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    s += (truth[0].inverse() * truth[i]).rminus(x[0].inverse() * x[i]).squaredNorm();
+  }
+  return std::sqrt(s / static_cast<double>(x.size()));
+}
+
+// 10 % of the loop closures replaced by gross outliers: least squares is dragged away, Cauchy
+// is not, and the chi^2 report at the robust estimate names the outliers.
+TEST(PosegraphSolve, RobustLossAndOutlierReport) {
+  pg::GeneratorOptions o;
+  o.shape = pg::Shape::Grid;
+  o.num_poses = 400;
+  o.cells = 6;
+  o.outlier_fraction = 0.1;
+  o.seed = 5;
+  const auto gen = pg::make_graph<SE2d>(o);
+  ASSERT_GT(gen.outliers.size(), 5u);
+  const auto& graph = gen.graph;
+  // Start from the truth, so each solve ends in the basin its objective makes of it.
+  std::vector<SE2d> plain = graph.truth, robust = graph.truth;
+  {
+    optim::Problem p;
+    build(p, graph, plain);
+    ASSERT_TRUE(optim::solve_sparse(p).converged());
+  }
+  {
+    optim::Problem p;
+    build(p, graph, robust, std::make_shared<optim::CauchyLoss>(3.0));
+    ASSERT_TRUE(optim::solve_sparse(p).converged());
+  }
+  std::vector<SE2d> clean = graph.truth;  // the same graph with the outlier edges dropped
+  {
+    pg::Graph<SE2d> g = graph;
+    g.edges.clear();
+    for (std::size_t k = 0; k < graph.edges.size(); ++k) {
+      if (!std::binary_search(gen.outliers.begin(), gen.outliers.end(), static_cast<int>(k))) {
+        g.edges.push_back(graph.edges[k]);
+      }
+    }
+    optim::Problem p;
+    build(p, g, clean);
+    ASSERT_TRUE(optim::solve_sparse(p).converged());
+  }
+  const double e_plain = rms_error(plain, graph.truth), e_robust = rms_error(robust, graph.truth),
+               e_clean = rms_error(clean, graph.truth);
+  // The robust estimate is about as good as one without the outliers, least squares is not.
+  EXPECT_LT(e_robust, 1.5 * e_clean);
+  EXPECT_GT(e_plain, 3 * e_clean);
+
+  const auto report = pg::edge_report(graph, robust);
+  EXPECT_NEAR(report.threshold, pg::chi2_quantile(0.999, 3), 1e-12);
+  // Every outlier is found (they are >= 10 sqrt(dof) away); at 0.999 about 0.1 % of the inliers
+  // are flagged by chance: allow a few.
+  for (const int k : gen.outliers) {
+    EXPECT_TRUE(std::binary_search(report.outliers.begin(), report.outliers.end(), k)) << k;
+  }
+  EXPECT_LE(report.outliers.size(), gen.outliers.size() + 4);
+}
+
+// The same Problem through optim::to_ceres: same minimum as liekit's solver.
+TEST(PosegraphSolve, LiekitAndCeresAgree) {
+  pg::GeneratorOptions o;
+  o.shape = pg::Shape::Sphere;
+  o.num_poses = 300;
+  o.poses_per_ring = 20;
+  o.seed = 3;
+  const auto gen = pg::make_graph<SE3d>(o);
+  std::vector<SE3d> a = gen.graph.initial, b = gen.graph.initial;
+  optim::Problem pa, pb;
+  build(pa, gen.graph, a);
+  build(pb, gen.graph, b);
+  optim::SparseOptions so;
+  so.ftol = 1e-14;
+  so.xtol = 1e-14;
+  const auto sa = optim::solve_sparse(pa, so);
+  ASSERT_TRUE(sa.converged()) << sa.message;
+
+  liekit::CeresManifold<SE3d> manifold;
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem cp(po);
+  optim::to_ceres(pb, cp, [&](int) { return &manifold; });
+  ceres::Solver::Options co;
+  co.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  co.function_tolerance = 1e-14;
+  co.parameter_tolerance = 1e-14;
+  co.max_num_iterations = 100;
+  ceres::Solver::Summary sb;
+  ceres::Solve(co, &cp, &sb);
+  ASSERT_TRUE(sb.IsSolutionUsable()) << sb.BriefReport();
+  // Ceres' cost is 0.5 |r|^2 as liekit's; both stop at 1e-14 relative changes.
+  EXPECT_NEAR(sb.final_cost, sa.final_cost, 1e-10 * sa.final_cost);
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, a[i].rminus(b[i]).norm());
+  EXPECT_LT(worst, 1e-6);
+}
+
+// SE-Sync's certified optima, to the 4 digits the paper prints (../shared/data/posegraph).
+template <class G>
+void certified(const char* name, double f_star) {
+  const std::filesystem::path path =
+      std::filesystem::path(LIEKIT_SHARED_DATA_DIR) / "posegraph" / name;
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not present";
+  const auto file = pg::read_g2o<G>(path.string());
+  std::vector<G> x = file.graph.initial;
+  optim::Problem p;
+  std::vector<optim::Var<G>> v;
+  for (G& xi : x) v.push_back(p.add_variable(xi));
+  p.set_constant(v[0]);
+  pg::add_sesync_residuals(p, file.graph, v);
+  optim::SparseOptions o;
+  o.max_iterations = 200;
+  ASSERT_TRUE(optim::solve_sparse(p, o).converged());
+  const double f = pg::sesync_cost(file.graph, x);
+  // 4 significant digits: |f - f*| <= half a unit in the 4th digit.
+  const double unit = std::pow(10.0, std::floor(std::log10(f_star)) - 3);
+  EXPECT_LE(std::abs(f - f_star), 0.5 * unit) << name << ": " << f;
+}
+
+TEST(PosegraphSolve, SesyncOptimumIntel) {
+  certified<SE2d>("intel.g2o", 52.35);
+}
+TEST(PosegraphSolve, SesyncOptimumGarage) {
+  certified<SE3d>("parking-garage.g2o", 1.263);
+}
+
+}  // namespace
