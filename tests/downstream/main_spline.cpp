@@ -2,6 +2,7 @@
 // known one with an installed liekit and check that the fit reproduces it.
 #include <cmath>
 #include <cstdio>
+#include <liekit/liekit.hpp>
 #include <liekit/spline.hpp>
 #include <vector>
 

@@ -19,8 +19,8 @@
 // world-frame velocity is x.Ad() * vel (19.27).  acc and jerk are d/dt of vel and of acc (19.29 and
 // its derivative).  Jacobians with respect to the K + 1 active control points are right
 // Jacobians: d/d(delta) of f(.., x_m exp(delta), ..) (-) f at delta = 0, for f = x(t) (read on the
-// right), vel and acc; they are propagated forward through the product with the exp, Ad and
-// dr_exp of each factor computed once (see eval()).
+// right), vel and acc; one backward pass over the exp, Ad and dr_exp of each factor, computed
+// once in the forward pass, gives all of them (see jacobians()).
 //
 // Outside [t_min(), t_max()] t is clamped to the interval: the value and derivatives are those at
 // the nearer end.  A NaN t gives a NaN element (and NaN derivatives).  Nothing here allocates
@@ -279,120 +279,113 @@ class BSpline {
     return x;
   }
 
-  // One segment from its first control point and v[1..K] (v[0] unused).
+  // One segment from its first control point and v[1..K] (v[0] unused).  A forward pass builds
+  // x, vel, acc, jerk by (19.26), (19.29) and keeps each factor's exp, Ad and the derivatives of
+  // its step; the Jacobians then come from one backward pass (see jacobians()).
   static G evaluate_core(const G& x0, const Tangent* v, const spline_detail::Matrix<K>& m, double u,
                          double h, Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) {
     const auto b = spline_detail::evaluate_basis<K>(m, u);
     const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
-    // Jacobians of vel (acc) only when vel (acc) is asked for; those of acc need those of vel.
+    // Jacobians of vel (acc) only when vel (acc) is asked for.
     const int jac_level = J == nullptr ? -1 : acc ? 2 : vel ? 1 : 0;
     const bool want_vel = vel || acc || jerk || jac_level >= 1, want_acc = acc || jerk;
-    std::array<G, K + 1> factors;                      // jac_level 0: A_j = exp(b_j v_j)
-    std::array<Jacobian, K + 1> dexps;                 // and b_j dr_exp(b_j v_j)
-    if (jac_level == 0) dexps.fill(Jacobian::Zero());  // GCC 12 -Wmaybe-uninitialized (K = 1)
+    Steps steps;
+    if constexpr (K == 1) {  // GCC 12 -Wmaybe-uninitialized false positive at K = 1
+      steps.dexp.fill(Jacobian::Zero());
+      steps.dw.fill(Jacobian::Zero());
+      steps.dq.fill(Jacobian::Zero());
+    }
     G x = x0;
     Tangent w = Tangent::Zero(), q = Tangent::Zero(), r = Tangent::Zero();
-    if (J) {
-      J->first = 0;
-      for (int a = 0; a <= K; ++a) {
-        J->value[a].setZero();
-        if (jac_level >= 1) J->vel[a].setZero();
-        if (jac_level >= 2) J->acc[a].setZero();
-      }
-      J->value[0].setIdentity();
-    }
     for (int j = 1; j <= K; ++j) {
       const Tangent& vj = v[j];
       const double bj = b[0][j], d1 = b[1][j] * s1, d2 = b[2][j] * s2, d3 = b[3][j] * s3;
       Jacobian dexp;  // dr_exp(b_j v_j)
       const G A = G::exp(bj * vj, J ? &dexp : nullptr);
       x = x * A;
-      if (jac_level == 0) {
-        factors[j] = A;
-        dexps[j] = bj * dexp;
+      if (J) {
+        steps.factor[j] = A;
+        steps.dexp[j] = bj * dexp;
+        steps.d1[j] = d1;
       }
       if (!want_vel) continue;
       const Jacobian adj = A.inverse().Ad();  // Ad_{exp(-b_j v_j)}
-      const Tangent w_prev = w, q_prev = q;
-      w = adj * w_prev + d1 * vj;  // (19.26)
+      // d/dv of Ad_{exp(-b v)} y is b ad_{Ad_{exp(-b v)} y} dr_exp(b v)
+      if (jac_level >= 1) steps.dw[j].noalias() = G::ad(adj * w) * steps.dexp[j];
+      if (jac_level >= 2) steps.dq[j].noalias() = G::ad(adj * q) * steps.dexp[j];
+      w = adj * w + d1 * vj;  // (19.26)
       Tangent wv = Tangent::Zero();
       if (want_acc || jac_level >= 1) {
         wv = G::bracket(w, vj);
-        q = d1 * wv + adj * q_prev + d2 * vj;  // (19.29)
+        q = d1 * wv + adj * q + d2 * vj;  // (19.29)
       }
       if (jerk) {  // d/dt of (19.29)
         r = adj * r + d3 * vj + d2 * wv + 2.0 * d1 * G::bracket(q, vj) -
             d1 * d1 * G::bracket(wv, vj);
       }
-      if (jac_level == 1) propagate<1>(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev);
-      if (jac_level == 2) propagate<2>(*J, j, vj, bj, d1, d2, dexp, adj, w, w_prev, q_prev);
+      if (jac_level >= 1) steps.dw[j].diagonal().array() += Scalar(d1);  // dw_j/dv_j
+      if (jac_level >= 2) {
+        steps.adj[j] = adj;
+        steps.dq[j] += d1 * G::ad(w);  // dq_j/dv_j at fixed w_j: d[w, v]/dv = ad_w
+        steps.dq[j].diagonal().array() += Scalar(d2);
+      }
     }
-    if (jac_level == 0) value_jacobians(*J, v, factors, dexps);
+    if (J) jacobians(*J, v, steps, jac_level);
     if (vel) *vel = w;
     if (acc) *acc = q;
     if (jerk) *jerk = r;
     return x;
   }
 
-  // Jacobians of x(t) alone, backward (K products instead of the forward pass's K (K + 3) / 2):
-  // with R_j = A_{j+1} .. A_K and D_j = Ad_{R_j^-1} b_j dr_exp(b_j v_j),
-  //   J_m = [m = 0] Ad_{R_0^-1} + [m >= 1] D_m dr_expinv(v_m) - [m < K] D_{m+1} dl_expinv(v_{m+1}).
-  static void value_jacobians(Jacobians& J, const Tangent* v, const std::array<G, K + 1>& factors,
-                              const std::array<Jacobian, K + 1>& dexps) {
-    std::array<Jacobian, K + 1> D;
+  // What the backward pass needs of factor j = 1..K (index 0 unused).
+  struct Steps {
+    std::array<G, K + 1> factor;              // A_j = exp(b_j v_j)
+    std::array<Jacobian, K + 1> dexp;         // b_j dr_exp(b_j v_j) = dx_j/dv_j
+    std::array<Jacobian, K + 1> dw, dq, adj;  // dw_j/dv_j, dq_j/dv_j (w_j fixed), Ad_{A_j^-1}
+    std::array<double, K + 1> d1{};           // b'_j / h
+  };
+
+  // Reverse mode.  With R_j = A_{j+1} .. A_K, P_j = Ad_{R_j^-1} = dx/dx_j = dvel/dw_j = dacc/dq_j,
+  // and H_j = dacc/dw_j = P_j dq_j/dw_j + H_{j+1} Ad_{A_{j+1}^-1}, where dq_j/dw_j = -b'_j ad_{v_j}
+  // (the bracket of (19.29)):
+  //   dx/dv_j = P_j dexp_j,  dvel/dv_j = P_j dw_j,  dacc/dv_j = P_j dq_j + H_j dw_j;
+  // v_j = log(x_{j-1}^-1 x_j) reads control points j (dr_expinv(v_j)) and j - 1 (-dl_expinv(v_j)),
+  // and x_0 moves x by Ad_{R_0^-1}.  About 5K matrix products for x, vel and acc, against the
+  // K(K + 3)/2 per output of forward propagation.
+  static void jacobians(Jacobians& J, const Tangent* v, const Steps& s, int level) {
+    J.first = 0;
+    std::array<Jacobian, K + 1> dx, dvel, dacc;
+    Jacobian H_carry = Jacobian::Zero();  // H_{j+1} Ad_{A_{j+1}^-1}
     G R = G::Identity();
     for (int j = K; j >= 1; --j) {
-      D[j].noalias() = R.inverse().Ad() * dexps[j];
-      R = factors[j] * R;
+      const Jacobian P = R.inverse().Ad();
+      dx[j].noalias() = P * s.dexp[j];
+      if (level >= 1) dvel[j].noalias() = P * s.dw[j];
+      if (level >= 2) {
+        Jacobian H = H_carry;
+        H.noalias() -= s.d1[j] * (P * G::ad(v[j]));
+        dacc[j].noalias() = P * s.dq[j];
+        dacc[j].noalias() += H * s.dw[j];
+        H_carry.noalias() = H * s.adj[j];
+      }
+      R = s.factor[j] * R;
     }
     J.value[0] = R.inverse().Ad();
+    if (level >= 1) J.vel[0].setZero();
+    if (level >= 2) J.acc[0].setZero();
     for (int m = 1; m <= K; ++m) {
-      J.value[m].noalias() = D[m] * G::dr_expinv(v[m]);
-      J.value[m - 1].noalias() -= D[m] * G::dl_expinv(v[m]);
-    }
-  }
-
-  // Forward propagation of the control-point Jacobians through factor j, of x (Level 0), also of
-  // vel (1) and acc (2).  v_j depends on the local control points j-1 (through -dl_expinv(v_j))
-  // and j (through dr_expinv(v_j)).
-  template <int Level>
-  static void propagate(Jacobians& J, int j, const Tangent& vj, double bj, double d1, double d2,
-                        const Jacobian& dexp, const Jacobian& adj, const Tangent& w,
-                        const Tangent& w_prev, const Tangent& q_prev) {
-    const Jacobian dv_hi = G::dr_expinv(vj), dv_lo = -G::dl_expinv(vj);
-    // x_j = x_{j-1} exp(b_j v_j):  d x_j = Ad_{exp(-b_j v_j)} d x_{j-1} + b_j dr_exp dv_j
-    const Jacobian dx_dv = bj * dexp;
-    // w_j = Ad_{exp(-b_j v_j)} w_{j-1} + b'_j v_j: d/dv_j of Ad_{exp(-b v)} y is b ad_{Ad y} dr_exp
-    Jacobian dw_dv, dq_dv, minus_ad_v;
-    if constexpr (Level >= 1) {
-      const Tangent adj_w = adj * w_prev;
-      dw_dv = bj * G::ad(adj_w) * dexp + d1 * Jacobian::Identity();
-    }
-    if constexpr (Level >= 2) {
-      // q_j = b'_j [w_j, v_j] + Ad_{exp(-b_j v_j)} q_{j-1} + b''_j v_j
-      const Tangent adj_q = adj * q_prev;
-      dq_dv = bj * G::ad(adj_q) * dexp + d2 * Jacobian::Identity() + d1 * G::ad(w);
-      minus_ad_v = -G::ad(vj);  // d[w, v]/dw = -ad_v
-    }
-    for (int a = 0; a <= j; ++a) {
-      const bool direct = a == j || a == j - 1;  // v_j reads control point a
-      const Jacobian& dv = a == j ? dv_hi : dv_lo;
-      J.value[a] = (adj * J.value[a]).eval();
-      if (direct) J.value[a].noalias() += dx_dv * dv;
-      if constexpr (Level >= 1) {
-        J.vel[a] = (adj * J.vel[a]).eval();
-        if (direct) J.vel[a].noalias() += dw_dv * dv;
+      const Jacobian hi = G::dr_expinv(v[m]), lo = G::dl_expinv(v[m]);
+      J.value[m].noalias() = dx[m] * hi;
+      J.value[m - 1].noalias() -= dx[m] * lo;
+      if (level >= 1) {
+        J.vel[m].noalias() = dvel[m] * hi;
+        J.vel[m - 1].noalias() -= dvel[m] * lo;
       }
-      if constexpr (Level >= 2) {
-        J.acc[a] = (d1 * minus_ad_v * J.vel[a] + adj * J.acc[a]).eval();
-        if (direct) J.acc[a].noalias() += dq_dv * dv;
+      if (level >= 2) {
+        J.acc[m].noalias() = dacc[m] * hi;
+        J.acc[m - 1].noalias() -= dacc[m] * lo;
       }
     }
-    (void)d1;
-    (void)d2;
-    (void)w;
-    (void)w_prev;
-    (void)q_prev;
   }
 
   static G nan_result(Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) {
