@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "liekit/ceres.hpp"
@@ -159,6 +160,64 @@ TEST(PosegraphSolve, LiekitAndCeresAgree) {
   double worst = 0;
   for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, a[i].rminus(b[i]).norm());
   EXPECT_LT(worst, 1e-6);
+}
+
+// liekit and Ceres (through to_ceres, same blocks) reach the same final cost to 1e-6 relative on
+// every shared file and on generated graphs.  Both run to a relative cost decrease of 1e-10, so
+// the comparison is not limited by where each stops.
+template <class G>
+void same_cost(const pg::Graph<G>& graph, const std::string& name) {
+  std::vector<G> a = graph.initial, b = graph.initial;
+  optim::Problem pa, pb;
+  build(pa, graph, a);
+  build(pb, graph, b);
+  optim::SparseOptions so;
+  so.ftol = 1e-10;
+  so.max_iterations = 200;
+  const auto sa = optim::solve_sparse(pa, so);
+  ASSERT_TRUE(sa.converged()) << name << ": " << sa.message;
+  typename liekit::CeresManifold<G> manifold;
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem cp(po);
+  optim::to_ceres(pb, cp, [&](int) { return &manifold; });
+  ceres::Solver::Options co;
+  co.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  co.function_tolerance = 1e-10;
+  co.max_num_iterations = 200;
+  ceres::Solver::Summary sb;
+  ceres::Solve(co, &cp, &sb);
+  ASSERT_TRUE(sb.IsSolutionUsable()) << name << ": " << sb.BriefReport();
+  EXPECT_NEAR(sb.final_cost, sa.final_cost, 1e-6 * sa.final_cost) << name;
+}
+
+class SharedFile : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SharedFile, LiekitAndCeresReachTheSameCost) {
+  const std::filesystem::path path =
+      std::filesystem::path(LIEKIT_SHARED_DATA_DIR) / "posegraph" / GetParam();
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not present";
+  if (pg::g2o_dimension(path.string()) == 2) {
+    same_cost(pg::read_g2o<SE2d>(path.string()).graph, GetParam());
+  } else {
+    same_cost(pg::read_g2o<SE3d>(path.string()).graph, GetParam());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SharedFile,
+                         ::testing::Values("input_M3500_g2o.g2o", "intel.g2o", "sphere2500.g2o",
+                                           "parking-garage.g2o", "tinyGrid3D.g2o"));
+
+TEST(PosegraphSolve, LiekitAndCeresReachTheSameCostOnGeneratedGraphs) {
+  pg::GeneratorOptions o;
+  o.num_poses = 1000;
+  o.seed = 8;
+  o.shape = pg::Shape::Manhattan;
+  same_cost(pg::make_graph<SE2d>(o).graph, "manhattan 2D");
+  o.shape = pg::Shape::Torus;
+  same_cost(pg::make_graph<SE3d>(o).graph, "torus 3D");
+  o.shape = pg::Shape::Grid;
+  same_cost(pg::make_graph<SE3d>(o).graph, "grid 3D");
 }
 
 // SE-Sync's certified optima, to the 4 digits the paper prints (../shared/data/posegraph).
