@@ -6,6 +6,8 @@
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
 //             [--seed S] [--outliers FRACTION]
 //
+// --threads N is Ceres' num_threads; liekit's CHOLMOD threads follow OMP_NUM_THREADS.
+//
 // Objectives (both over the same pose variables):
 //   liekit  0.5 sum_e r_e^T Omega_e r_e,  r_e = log(Z_e^-1 X_i^-1 X_j)  (posegraph/graph.hpp; the
 //           file's information read on the rotation vector, as GTSAM and the Ceres examples do)
