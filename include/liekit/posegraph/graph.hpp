@@ -20,11 +20,11 @@ struct Edge {
 
 template <LieGroupType G>
 struct Graph {
-  std::vector<G> initial;       // initial guess, one per pose
+  std::vector<G> initial;  // initial guess, one per pose
   std::vector<Edge<G>> edges;
-  std::vector<int> ids;         // the file's vertex id of each pose (empty: ids are 0..n-1)
-  std::vector<int> fixed;       // indices of poses held constant (g2o FIX lines)
-  std::vector<G> truth;         // ground truth, synthetic graphs only (else empty)
+  std::vector<int> ids;    // the file's vertex id of each pose (empty: ids are 0..n-1)
+  std::vector<int> fixed;  // indices of poses held constant (g2o FIX lines)
+  std::vector<G> truth;    // ground truth, synthetic graphs only (else empty)
 
   int num_poses() const { return static_cast<int>(initial.size()); }
   int id(int index) const { return ids.empty() ? index : ids[static_cast<std::size_t>(index)]; }
