@@ -12,11 +12,13 @@
 //                                as a fitting residual evaluates it
 //   <G>/K<k>/residual_analytic   r = log(z^-1 x(t)) and its Jacobians (K + 1 blocks) from the
 //                                control points, analytic: eval_segment + log with dr_expinv
-//   <G>/K<k>/residual_jet        the same residual differentiated by ceres::Jet (forward mode
-//                                over the (K + 1) Dof tangent coordinates of the control points)
-//   <G>/K<k>/residual_ceres      the same residual as a Ceres user writes it: a functor under
-//                                ceres::AutoDiffCostFunction over the raw blocks (Jets over all
-//                                (K + 1) RepSize coefficients), then the PlusJacobian products
+//   <G>/K<k>/residual_tangent    the same residual as a Ceres user writes it, under
+//                                liekit::TangentAutoDiffCost (Jets over the (K + 1) Dof tangent
+//                                coordinates of the control points), then the PlusJacobian
+//                                products Ceres' evaluator applies
+//   <G>/K<k>/residual_ceres      the same functor under ceres::AutoDiffCostFunction over the raw
+//                                blocks (Jets over all (K + 1) RepSize coefficients), then the
+//                                PlusJacobian products
 #include <benchmark/benchmark.h>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/jet.h>
@@ -170,44 +172,15 @@ void residual_analytic(benchmark::State& state) {
   }
 }
 
-template <int K, class G>
-void residual_jet(benchmark::State& state) {
-  constexpr int N = (K + 1) * G::Dof;
-  using Jet = ceres::Jet<double, N>;
-  using GJ = liekit::optim::Rebind<G, Jet>;
-  Fixture<K, G> f;
-  std::array<std::array<G, K + 1>, kSamples> windows;
-  std::array<double, kSamples> u;
-  for (int s = 0; s < kSamples; ++s) windows[s] = f.window(s, u[s]);
-  const GJ z_inv = G::Random(f.urbg).inverse().template cast<Jet>();
-  int s = 0;
-  for (auto _ : state) {
-    std::array<GJ, K + 1> w;
-    for (int a = 0; a <= K; ++a) {
-      Eigen::Matrix<Jet, G::Dof, 1> d;
-      for (int k = 0; k < G::Dof; ++k) d(k) = Jet(0.0, a * G::Dof + k);
-      w[a] = windows[s][a].template cast<Jet>().rplus(d);
-    }
-    const GJ x = liekit::BSpline<K, GJ>::eval_segment(w, u[s], 0.1);
-    const auto r = (z_inv * x).log();
-    benchmark::DoNotOptimize(r);
-    s = (s + 1) % kSamples;
-  }
-}
-
-// r = log(z^-1 x(t)) as Ceres differentiates it: a functor over the raw blocks, read as
-// Eigen::Map<const G<T>>, under ceres::AutoDiffCostFunction (Jets over all (K + 1) RepSize
-// coefficients), then each block's ambient Jacobian times the manifold's PlusJacobian, as
-// Ceres' evaluator does.
+// r = log(z^-1 x(t)) as a Ceres user writes it: one functor, templated on the scalar, from the
+// K + 1 control points of the segment.
 template <int K, class G>
 struct SplineResidual {
   template <class T>
-  bool operator()(T const* const* blocks, T* residual) const {
+  bool residual(const std::array<liekit::optim::Rebind<G, T>, K + 1>& w, T* r) const {
     using GT = liekit::optim::Rebind<G, T>;
-    std::array<GT, K + 1> w;
-    for (int a = 0; a <= K; ++a) w[a] = Eigen::Map<const GT>(blocks[a]);
     const GT x = liekit::BSpline<K, GT>::eval_segment(w, u, 0.1);
-    Eigen::Map<typename GT::Tangent>{residual} = (z_inv.template cast<T>() * x).log();
+    Eigen::Map<typename GT::Tangent>{r} = (z_inv.template cast<T>() * x).log();
     return true;
   }
   G z_inv;
@@ -215,33 +188,42 @@ struct SplineResidual {
 };
 
 template <std::size_t, class T>
-using BlockPointer = const T*;
+using Element = T;
 
+// The functor in the two signatures: over the raw blocks, read as Eigen::Map<const G<T>>, for
+// ceres::AutoDiffCostFunction (Jets over all (K + 1) RepSize coefficients); and over the blocks
+// as groups, for liekit::TangentAutoDiffCost (Jets over the (K + 1) Dof tangent coordinates).
 template <int K, class G, class Blocks>
 struct CeresCost;
 template <int K, class G, std::size_t... A>
 struct CeresCost<K, G, std::index_sequence<A...>> {
   static constexpr int block(std::size_t) { return G::RepSize; }
-  struct Functor : SplineResidual<K, G> {
+  struct Raw : SplineResidual<K, G> {
     template <class T>
-    bool operator()(BlockPointer<A, T>... x, T* r) const {
-      const T* blocks[] = {x...};
-      return SplineResidual<K, G>::operator()(blocks, r);
+    bool operator()(Element<A, const T*>... x, T* r) const {
+      using GT = liekit::optim::Rebind<G, T>;
+      return this->residual(std::array<GT, K + 1>{GT(Eigen::Map<const GT>(x))...}, r);
     }
   };
-  using Cost = ceres::AutoDiffCostFunction<Functor, G::Dof, block(A)...>;
+  struct Groups : SplineResidual<K, G> {
+    template <class T>  // T is deduced from r: the groups' Rebind is not deducible
+    bool operator()(const Element<A, liekit::optim::Rebind<G, T>>&... x, T* r) const {
+      return this->residual(std::array<liekit::optim::Rebind<G, T>, K + 1>{x...}, r);
+    }
+  };
+  using Autodiff = ceres::AutoDiffCostFunction<Raw, G::Dof, block(A)...>;
+  using Tangent = liekit::TangentAutoDiffCost<Groups, G::Dof, Element<A, G>...>;
 };
 
-template <int K, class G>
-void residual_ceres(benchmark::State& state) {
-  using Info = CeresCost<K, G, std::make_index_sequence<K + 1>>;
+// The residual under a Ceres cost, then each block's ambient Jacobian times the manifold's
+// PlusJacobian, as Ceres' evaluator does.
+template <int K, class G, class Cost, class Functor>
+void run_ceres_cost(benchmark::State& state, Cost& cost, Functor& functor) {
   Fixture<K, G> f;
   std::array<std::array<G, K + 1>, kSamples> windows;
   std::array<double, kSamples> u;
   for (int s = 0; s < kSamples; ++s) windows[s] = f.window(s, u[s]);
-  typename Info::Functor* functor = new typename Info::Functor;
-  functor->z_inv = G::Random(f.urbg).inverse();
-  typename Info::Cost cost(functor);
+  functor.z_inv = G::Random(f.urbg).inverse();
   const liekit::CeresManifold<G> manifold;
   using Ambient = Eigen::Matrix<double, G::Dof, G::RepSize, Eigen::RowMajor>;
   using Tangent = Eigen::Matrix<double, G::Dof, G::Dof, Eigen::RowMajor>;
@@ -254,7 +236,7 @@ void residual_ceres(benchmark::State& state) {
   for (auto _ : state) {
     std::array<const double*, K + 1> blocks;
     for (int a = 0; a <= K; ++a) blocks[a] = windows[s][a].coeffs().data();
-    functor->u = u[s];
+    functor.u = u[s];
     cost.Evaluate(blocks.data(), r.data(), jac.data());
     for (int a = 0; a <= K; ++a)
       manifold.RightMultiplyByPlusJacobian(blocks[a], G::Dof, ambient[a].data(), dr[a].data());
@@ -262,6 +244,21 @@ void residual_ceres(benchmark::State& state) {
     benchmark::DoNotOptimize(dr);
     s = (s + 1) % kSamples;
   }
+}
+
+template <int K, class G>
+void residual_ceres(benchmark::State& state) {
+  using Info = CeresCost<K, G, std::make_index_sequence<K + 1>>;
+  auto* functor = new typename Info::Raw;
+  typename Info::Autodiff cost(functor);
+  run_ceres_cost<K, G>(state, cost, *functor);
+}
+
+template <int K, class G>
+void residual_tangent(benchmark::State& state) {
+  using Info = CeresCost<K, G, std::make_index_sequence<K + 1>>;
+  typename Info::Tangent cost{typename Info::Groups{}};
+  run_ceres_cost<K, G>(state, cost, cost.functor());
 }
 
 template <int K, class G>
@@ -274,7 +271,7 @@ void register_all(const char* group) {
   benchmark::RegisterBenchmark((p + "all").c_str(), all<K, G>);
   benchmark::RegisterBenchmark((p + "segment_value_jac").c_str(), segment_value_jac<K, G>);
   benchmark::RegisterBenchmark((p + "residual_analytic").c_str(), residual_analytic<K, G>);
-  benchmark::RegisterBenchmark((p + "residual_jet").c_str(), residual_jet<K, G>);
+  benchmark::RegisterBenchmark((p + "residual_tangent").c_str(), residual_tangent<K, G>);
   benchmark::RegisterBenchmark((p + "residual_ceres").c_str(), residual_ceres<K, G>);
 }
 
@@ -286,6 +283,7 @@ void register_residuals(const char* group) {
   const std::string p = std::string(group) + "/K" + std::to_string(K) + "/";
   benchmark::RegisterBenchmark((p + "exp").c_str(), exp_unit<K, G>);
   benchmark::RegisterBenchmark((p + "residual_analytic").c_str(), residual_analytic<K, G>);
+  benchmark::RegisterBenchmark((p + "residual_tangent").c_str(), residual_tangent<K, G>);
   benchmark::RegisterBenchmark((p + "residual_ceres").c_str(), residual_ceres<K, G>);
 }
 

@@ -24,11 +24,16 @@ BASALT = {
     "value_vel_acc": (36, 59),
     "value_jac": (42, 68),
     "all": (102, 174),
-    "residual_ceres": (136, 312),  # basalt's Ceres autodiff of a value residual
+    # basalt's Ceres autodiff of a value residual, beside liekit's (TangentAutoDiffCost) and
+    # ceres::AutoDiffCostFunction over liekit's raw blocks (9 coefficients for SO3, where
+    # basalt's quaternion has 4: not held to the goal)
+    "residual_tangent": (136, 312),
+    "residual_ceres": (136, 312),
 }
 GOAL = 1.3  # every SO3 figure at least 1.3x below basalt's
+NO_GOAL = {"residual_ceres"}
 ROWS = ["value", "value_vel_acc", "value_jac", "all", "segment_value_jac", "residual_analytic",
-        "residual_jet", "residual_ceres"]
+        "residual_tangent", "residual_ceres"]
 
 
 def main():
@@ -68,7 +73,7 @@ def main():
                 units = val / unit if unit and val else None
                 ref = BASALT.get(row, (None, None))[i] if group in ("SO3", "S3") else None
                 mark = ""
-                if units is not None and ref is not None:
+                if units is not None and ref is not None and row not in NO_GOAL:
                     if units * GOAL > ref:
                         mark = " (goal missed)"
                         ok = False
@@ -77,10 +82,10 @@ def main():
             print(f"| {row} | " + " | ".join(cells) + " |")
         for k in (3, 5):
             a = t.get(f"{group}/K{k}/residual_analytic")
-            j, c = t.get(f"{group}/K{k}/residual_jet"), t.get(f"{group}/K{k}/residual_ceres")
-            if a and c:
-                jet = f"ceres::Jet residual / analytic = {j / a:.1f}, " if j else ""
-                print(f"{group} K={k}: {jet}AutoDiffCostFunction / analytic = {c / a:.1f}")
+            j, c = t.get(f"{group}/K{k}/residual_tangent"), t.get(f"{group}/K{k}/residual_ceres")
+            if a and j and c:
+                print(f"{group} K={k}: TangentAutoDiffCost / analytic = {j / a:.1f}, "
+                      f"AutoDiffCostFunction / analytic = {c / a:.1f}")
     for k in (3, 5):
         so3 = t.get(f"SO3/K{k}/all"), t.get(f"SO3/K{k}/exp")
         se3 = t.get(f"SE3/K{k}/all"), t.get(f"SE3/K{k}/exp")

@@ -1,6 +1,7 @@
 // liekit/ceres.hpp: the manifolds against Ceres's own invariant checks, the analytic cost
-// functions against ceres::GradientChecker and the Jet path, and a pose-graph solve against the
-// same problem on Ceres's EigenQuaternionManifold x EuclideanManifold<3>.
+// functions and TangentAutoDiffCost against ceres::GradientChecker and the Jet path, and
+// pose-graph solves against the same problem on Ceres's EigenQuaternionManifold x
+// EuclideanManifold<3> and with the analytic cost.
 #include <ceres/ceres.h>
 #include <ceres/gradient_checker.h>
 #include <ceres/manifold_test_utils.h>
@@ -243,6 +244,136 @@ TYPED_TEST(Costs, MatchAutodiff) {
   }
 }
 
+// ---- TangentAutoDiffCost ------------------------------------------------------------------
+template <class G, class T>
+using Over = liekit::LieGroup<typename G::Kernel::template Rebind<T>>;
+
+// The relative-pose residual as a functor over groups, the form TangentAutoDiffCost takes.
+template <class G>
+struct RelativeOverGroups {
+  G z_inv;
+  typename G::Jacobian L;
+  bool fail = false;
+  template <class T>
+  bool operator()(const Over<G, T>& xi, const Over<G, T>& xj, T* r) const {
+    if (fail) return false;
+    Eigen::Map<typename Over<G, T>::Tangent>{r} =
+        L.template cast<T>() * (z_inv.template cast<T>() * xi.between(xj)).log();
+    return true;
+  }
+};
+template <class G>
+using TangentRelative = liekit::TangentAutoDiffCost<RelativeOverGroups<G>, G::Dof, G, G>;
+
+// Against the analytic RelativePoseCost: the same residual, and after Ceres's chain rule
+// (ambient * PlusJacobian) the same local Jacobians, both exact up to rounding of O(1) entries
+// (1e-12).  A block without a Jacobian buffer (constant in Ceres) leaves the other's as it was,
+// and no buffers at all evaluates the residual alone.
+TYPED_TEST(Costs, TangentAutodiffMatchesAnalytic) {
+  using G = TypeParam;
+  auto urbg = make_rng(47);
+  for (int k = 0; k < 30; ++k) {
+    const G xi = G::Random(urbg), xj = G::Random(urbg);
+    const G z = xi.between(xj).rplus(random_tangent<G>(urbg, k % 2 == 0 ? 0.3 : 2.9));
+    const auto L = TestFixture::random_sqrt_information(urbg);
+    const Vector bi = block_of(xi), bj = block_of(xj);
+    const liekit::RelativePoseCost<G> analytic(z, L);
+    const TangentRelative<G> tangent({z.inverse(), L});
+    const auto [ra, Ja] = evaluate(analytic, {bi.data(), bj.data()});
+    const auto [rt, Jt] = evaluate(tangent, {bi.data(), bj.data()});
+    EXPECT_TRUE(MatrixNear(ra, rt, 1e-13));
+    const G gi(Eigen::Map<const G>(bi.data())), gj(Eigen::Map<const G>(bj.data()));
+    EXPECT_TRUE(MatrixNear(local_jacobian(Ja[0], gi), local_jacobian(Jt[0], gi), 1e-12));
+    EXPECT_TRUE(MatrixNear(local_jacobian(Ja[1], gj), local_jacobian(Jt[1], gj), 1e-12));
+
+    const double* blocks[] = {bi.data(), bj.data()};
+    Vector r(G::Dof);
+    Eigen::Matrix<double, G::Dof, G::RepSize, Eigen::RowMajor> J1;
+    J1.setConstant(7.0);
+    double* only_second[] = {nullptr, J1.data()};
+    ASSERT_TRUE(tangent.Evaluate(blocks, r.data(), only_second));
+    EXPECT_TRUE(MatrixNear(r, ra, 1e-13));
+    EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(J1), Jt[1], 0.0));
+    Vector r_only(G::Dof);
+    ASSERT_TRUE(tangent.Evaluate(blocks, r_only.data(), nullptr));
+    EXPECT_TRUE(MatrixNear(r_only, ra, 1e-13));
+  }
+}
+
+// Against ceres::GradientChecker through the manifolds (numerical derivatives, set up as in
+// MatchGradientChecker: 1e-7 relative).
+TYPED_TEST(Costs, TangentAutodiffMatchesGradientChecker) {
+  using G = TypeParam;
+  auto urbg = make_rng(48);
+  const CeresManifold<G> manifold;
+  const std::vector<const ceres::Manifold*> two = {&manifold, &manifold};
+  ceres::NumericDiffOptions options;
+  options.ridders_relative_initial_step_size = 1e-4;
+  for (int k = 0; k < 20; ++k) {
+    const G xi = G::Random(urbg), xj = G::Random(urbg);
+    const G z = xi.between(xj).rplus(random_tangent<G>(urbg, k % 2 == 0 ? 0.3 : 2.9));
+    const TangentRelative<G> tangent({z.inverse(), TestFixture::random_sqrt_information(urbg)});
+    const Vector bi = block_of(xi), bj = block_of(xj);
+    const double* blocks[] = {bi.data(), bj.data()};
+    ceres::GradientChecker checker(&tangent, &two, options);
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(blocks, 1e-7, &results)) << results.error_log;
+  }
+}
+
+TEST(TangentAutoDiff, FunctorFailureIsReported) {
+  using liekit::SE2d;
+  auto urbg = make_rng(49);
+  const SE2d xi = SE2d::Random(urbg), xj = SE2d::Random(urbg);
+  TangentRelative<SE2d> tangent({SE2d::Identity(), SE2d::Jacobian::Identity(), true});
+  const double* blocks[] = {xi.data(), xj.data()};
+  Vector r(3);
+  Eigen::Matrix<double, 3, 4, Eigen::RowMajor> J0, J1;
+  double* jacobians[] = {J0.data(), J1.data()};
+  EXPECT_FALSE(tangent.Evaluate(blocks, r.data(), jacobians));
+  EXPECT_FALSE(tangent.Evaluate(blocks, r.data(), nullptr));
+  tangent.functor().fail = false;
+  EXPECT_TRUE(tangent.Evaluate(blocks, r.data(), jacobians));
+}
+
+// Blocks of four groups in one Jet: Dof 6 + 3 + 3 + 1 = 13 derivatives, rounded up to whole SIMD
+// registers, so each block's slots start at its own offset and the idle ones stay zero.  Checked
+// against GradientChecker (1e-7 relative, as above).
+struct MixedResidual {
+  Eigen::Vector3d z;
+  template <class T>
+  bool operator()(const Over<liekit::SE3d, T>& x, const Over<liekit::R3d, T>& p,
+                  const Over<liekit::S3d, T>& q, const Over<liekit::SO2d, T>& a, T* r) const {
+    const Eigen::Matrix<T, 3, 1> y = q.act(x.inverse().act(p.coeffs()));
+    Eigen::Map<Eigen::Matrix<T, 3, 1>>{r} = y * cos(a.log()(0)) - z.template cast<T>();
+    return true;
+  }
+};
+
+TEST(TangentAutoDiff, MixedBlocksMatchGradientChecker) {
+  using Cost = liekit::TangentAutoDiffCost<MixedResidual, 3, liekit::SE3d, liekit::R3d, liekit::S3d,
+                                           liekit::SO2d>;
+  static_assert(
+      liekit::detail::TangentJet<liekit::SE3d, liekit::R3d, liekit::S3d, liekit::SO2d>::N >= 13);
+  auto urbg = make_rng(50);
+  const CeresManifold<liekit::SE3d> se3;
+  const CeresManifold<liekit::R3d> r3;
+  const CeresManifold<liekit::S3d> s3;
+  const CeresManifold<liekit::SO2d> so2;
+  const std::vector<const ceres::Manifold*> manifolds = {&se3, &r3, &s3, &so2};
+  ceres::NumericDiffOptions options;
+  options.ridders_relative_initial_step_size = 1e-4;
+  for (int k = 0; k < 20; ++k) {
+    const Cost cost(MixedResidual{Eigen::Vector3d::Random()});
+    const Vector x = block_of(liekit::SE3d::Random(urbg)), p = Vector::Random(3);
+    const Vector q = block_of(liekit::S3d::Random(urbg)), a = block_of(liekit::SO2d::Random(urbg));
+    const double* blocks[] = {x.data(), p.data(), q.data(), a.data()};
+    ceres::GradientChecker checker(&cost, &manifolds, options);
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(blocks, 1e-7, &results)) << results.error_log;
+  }
+}
+
 // ---- a real solve -----------------------------------------------------------------------
 ceres::Solver::Options tight_options() {
   ceres::Solver::Options options;
@@ -317,6 +448,51 @@ TEST(CeresSolve, SE3PoseGraphMatchesCeresOwnManifolds) {
   for (std::size_t k = 0; k < ours.size(); ++k) {
     const SE3d x(Eigen::Map<const SE3d>(ours[k].data()));
     const SE3d y(Eigen::Map<const SE3d>(theirs[k].data()));
+    EXPECT_LT(x.rminus(y).norm(), 1e-6) << "pose " << k;
+  }
+}
+
+// The same graph with TangentAutoDiffCost in place of the analytic cost, both on
+// CeresManifold<SE3d>: the same minimum, final costs to 1e-9 relative and poses to 1e-6.
+TEST(CeresSolve, TangentAutodiffPoseGraphMatchesAnalytic) {
+  using liekit::SE3d;
+  liekit::posegraph::SyntheticOptions opt;
+  opt.num_poses = 40;
+  opt.poses_per_lap = 20;
+  opt.seed = 8;
+  const auto graph = liekit::posegraph::make_synthetic_graph<SE3d>(opt);
+  std::vector<Eigen::Matrix<double, 7, 1>> analytic, tangent;
+  for (const SE3d& x : graph.initial) {
+    analytic.push_back(block_of(x));
+    tangent.push_back(block_of(x));
+  }
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  CeresManifold<SE3d> se3;
+  ceres::Problem a(po), b(po);
+  for (const auto& e : graph.edges) {
+    const auto i = static_cast<std::size_t>(e.i), j = static_cast<std::size_t>(e.j);
+    a.AddResidualBlock(new liekit::RelativePoseCost<SE3d>(e.measurement, e.sqrt_information),
+                       nullptr, analytic[i].data(), analytic[j].data());
+    b.AddResidualBlock(new TangentRelative<SE3d>({e.measurement.inverse(), e.sqrt_information}),
+                       nullptr, tangent[i].data(), tangent[j].data());
+  }
+  for (std::size_t k = 0; k < analytic.size(); ++k) {
+    a.SetManifold(analytic[k].data(), &se3);
+    b.SetManifold(tangent[k].data(), &se3);
+  }
+  a.SetParameterBlockConstant(analytic[0].data());
+  b.SetParameterBlockConstant(tangent[0].data());
+  ceres::Solver::Summary sa, sb;
+  ceres::Solve(tight_options(), &a, &sa);
+  ceres::Solve(tight_options(), &b, &sb);
+  ASSERT_TRUE(sa.IsSolutionUsable()) << sa.FullReport();
+  ASSERT_TRUE(sb.IsSolutionUsable()) << sb.FullReport();
+  EXPECT_LT(sb.final_cost, 0.1 * sb.initial_cost);
+  EXPECT_NEAR(sa.final_cost, sb.final_cost, 1e-9 * sa.final_cost);
+  for (std::size_t k = 0; k < analytic.size(); ++k) {
+    const SE3d x(Eigen::Map<const SE3d>(analytic[k].data()));
+    const SE3d y(Eigen::Map<const SE3d>(tangent[k].data()));
     EXPECT_LT(x.rminus(y).norm(), 1e-6) << "pose " << k;
   }
 }

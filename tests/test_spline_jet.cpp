@@ -1,7 +1,8 @@
 // B-splines over ceres::Jet (spline/bspline.hpp, evaluate_dual): the Jets' derivative parts of
 // x(t), vel and acc against central differences of the double spline, for control points whose
 // Jets are tangent perturbations (forward mode over (K + 1) Dof coordinates) and for raw
-// coefficient Jets as ceres::AutoDiffCostFunction makes them.
+// coefficient Jets as ceres::AutoDiffCostFunction makes them; the residual under both Ceres
+// autodiff costs (AutoDiffCostFunction and liekit::TangentAutoDiffCost).
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
@@ -196,17 +197,17 @@ TYPED_TEST(SplineJet, SplineObjectOverJets) {
   }
 }
 
-// A residual r = log(z^-1 x(t)) under ceres::AutoDiffCostFunction: the Jets are over the raw
-// coefficients (off-group directions included), and the evaluator multiplies by the manifold's
-// PlusJacobian.  The result must be the analytic right Jacobian dr_expinv(r) J_a, to 1e-9
-// (both exact up to rounding of O(1) entries).
+// A residual r = log(z^-1 x(t)) under Ceres's autodiff, in the functor's two signatures: over
+// the raw blocks for ceres::AutoDiffCostFunction (Jets over the raw coefficients, off-group
+// directions included), and over the blocks as groups for liekit::TangentAutoDiffCost (Jets over
+// the tangents, widths rounded up to whole SIMD registers: 8 for K = 1 on SO3, 12 for K = 2 on
+// SE2).  After the evaluator's product with the manifold's PlusJacobian, both must give the
+// analytic right Jacobian dr_expinv(r) J_a, to 1e-9 (exact up to rounding of O(1) entries).
 template <int K, class G>
 struct Residual {
   template <class T>
-  bool operator()(T const* const* blocks, T* r) const {
+  bool residual(const std::array<Rebind<G, T>, K + 1>& w, T* r) const {
     using GT = Rebind<G, T>;
-    std::array<GT, K + 1> w;
-    for (int a = 0; a <= K; ++a) w[a] = Eigen::Map<const GT>(blocks[a]);
     const GT x = liekit::BSpline<K, GT>::eval_segment(w, u, dt);
     Eigen::Map<typename GT::Tangent>{r} = (z_inv.template cast<T>() * x).log();
     return true;
@@ -216,52 +217,69 @@ struct Residual {
 };
 
 template <std::size_t, class T>
-using BlockPointer = const T*;
+using Element = T;
 
 template <int K, class G, class Blocks>
-struct Functor;
+struct Functors;
 template <int K, class G, std::size_t... A>
-struct Functor<K, G, std::index_sequence<A...>> : Residual<K, G> {
-  template <class T>
-  bool operator()(BlockPointer<A, T>... x, T* r) const {
-    const T* blocks[] = {x...};
-    return Residual<K, G>::operator()(blocks, r);
-  }
+struct Functors<K, G, std::index_sequence<A...>> {
+  struct Raw : Residual<K, G> {
+    template <class T>
+    bool operator()(Element<A, const T*>... x, T* r) const {
+      return this->residual(
+          std::array<Rebind<G, T>, K + 1>{Rebind<G, T>(Eigen::Map<const Rebind<G, T>>(x))...}, r);
+    }
+  };
+  struct Groups : Residual<K, G> {
+    template <class T>  // T is deduced from r
+    bool operator()(const Element<A, Rebind<G, T>>&... x, T* r) const {
+      return this->residual(std::array<Rebind<G, T>, K + 1>{x...}, r);
+    }
+  };
   static constexpr int Block(std::size_t) { return G::RepSize; }
-  using Cost = ceres::AutoDiffCostFunction<Functor, G::Dof, Block(A)...>;
+  using Autodiff = ceres::AutoDiffCostFunction<Raw, G::Dof, Block(A)...>;
+  using Tangent = liekit::TangentAutoDiffCost<Groups, G::Dof, Element<A, G>...>;
 };
 
 TYPED_TEST(SplineJet, CeresAutoDiffEqualsTheAnalyticResidual) {
   constexpr int K = TypeParam::K;
   using G = typename TypeParam::G;
-  using F = Functor<K, G, std::make_index_sequence<K + 1>>;
+  using F = Functors<K, G, std::make_index_sequence<K + 1>>;
   std::mt19937_64 urbg(3);
   auto x = random_window<K, G>(urbg);
-  auto* functor = new F;
-  functor->z_inv = (x[K / 2] + G::Tangent::Constant(0.1)).inverse();
-  functor->u = 0.37;
-  functor->dt = 0.2;
-  typename F::Cost cost(functor);
-  std::array<const double*, K + 1> blocks;
-  for (int a = 0; a <= K; ++a) blocks[a] = x[a].coeffs().data();
-  using Ambient = Eigen::Matrix<double, G::Dof, G::RepSize, Eigen::RowMajor>;
-  std::array<Ambient, K + 1> ambient;
-  std::array<double*, K + 1> jac;
-  for (int a = 0; a <= K; ++a) jac[a] = ambient[a].data();
-  typename G::Tangent r;
-  ASSERT_TRUE(cost.Evaluate(blocks.data(), r.data(), jac.data()));
+  Residual<K, G> setup;
+  setup.z_inv = (x[K / 2] + G::Tangent::Constant(0.1)).inverse();
+  setup.u = 0.37;
+  setup.dt = 0.2;
+  auto* raw = new typename F::Raw;
+  static_cast<Residual<K, G>&>(*raw) = setup;
+  typename F::Autodiff autodiff(raw);
+  typename F::Groups groups;
+  static_cast<Residual<K, G>&>(groups) = setup;
+  typename F::Tangent tangent(groups);
 
   typename liekit::BSpline<K, G>::Jacobians J;
   const G y = liekit::BSpline<K, G>::eval_segment(x, 0.37, 0.2, nullptr, nullptr, &J);
   typename G::Jacobian dlog;
-  const typename G::Tangent r0 = (functor->z_inv * y).log(&dlog);
-  EXPECT_LT((r - r0).norm(), 1e-12);
+  const typename G::Tangent r0 = (setup.z_inv * y).log(&dlog);
   const liekit::CeresManifold<G> manifold;
-  for (int a = 0; a <= K; ++a) {
-    Eigen::Matrix<double, G::Dof, G::Dof, Eigen::RowMajor> tangent;
-    manifold.RightMultiplyByPlusJacobian(blocks[a], G::Dof, ambient[a].data(), tangent.data());
-    const typename G::Jacobian expected = dlog * J.value[a];
-    EXPECT_LT((tangent - expected).cwiseAbs().maxCoeff(), 1e-9) << "block " << a;
+  std::array<const double*, K + 1> blocks;
+  for (int a = 0; a <= K; ++a) blocks[a] = x[a].coeffs().data();
+  for (const ceres::CostFunction* cost : {static_cast<const ceres::CostFunction*>(&autodiff),
+                                          static_cast<const ceres::CostFunction*>(&tangent)}) {
+    using Ambient = Eigen::Matrix<double, G::Dof, G::RepSize, Eigen::RowMajor>;
+    std::array<Ambient, K + 1> ambient;
+    std::array<double*, K + 1> jac;
+    for (int a = 0; a <= K; ++a) jac[a] = ambient[a].data();
+    typename G::Tangent r;
+    ASSERT_TRUE(cost->Evaluate(blocks.data(), r.data(), jac.data()));
+    EXPECT_LT((r - r0).norm(), 1e-12);
+    for (int a = 0; a <= K; ++a) {
+      Eigen::Matrix<double, G::Dof, G::Dof, Eigen::RowMajor> local;
+      manifold.RightMultiplyByPlusJacobian(blocks[a], G::Dof, ambient[a].data(), local.data());
+      const typename G::Jacobian expected = dlog * J.value[a];
+      EXPECT_LT((local - expected).cwiseAbs().maxCoeff(), 1e-9) << "block " << a;
+    }
   }
 }
 

@@ -8,6 +8,8 @@
 //   AbsolutePoseCost<G>            r = L log(Z^-1 X), analytic Jacobians
 //   RelativePoseResidual<G>        the relative-pose residual as a functor templated on the
 //                                  scalar, for ceres::AutoDiffCostFunction
+//   TangentAutoDiffCost<F, M, G...> autodiff with Jets over the blocks' tangents (Dof each)
+//                                  instead of their coefficients (RepSize each)
 //
 // Everything works in place on the raw parameter blocks through Eigen::Map<G>.  A cost functor
 // templated on T reads its blocks as Eigen::Map<const G<T>> and runs under
@@ -32,8 +34,12 @@
 #include <ceres/version.h>
 
 #include <Eigen/Core>
+#include <array>
+#include <cstddef>
 #include <type_traits>
+#include <utility>
 
+#include "detail/tangent_jet.hpp"
 #include "liekit.hpp"
 
 #if CERES_VERSION_MAJOR == 2 && CERES_VERSION_MINOR < 2
@@ -211,12 +217,12 @@ struct Whitened {
   Jacobian sqrt_information;
 };
 
-// Writes J MinusJacobian(x) to a Ceres Jacobian block (row-major, Dof x RepSize); Ceres
-// multiplies it by PlusJacobian(x), which gives back the right Jacobian J.
-template <class G, class X>
-void write_jacobian(double* block, const typename G::Jacobian& J, const X& x) {
-  Eigen::Map<CeresMatrix<G::Dof, G::RepSize>> out(block);
-  out = J * x.ambient_minus_jacobian();
+// Writes J MinusJacobian(x) to a Ceres Jacobian block (row-major, rows x RepSize); Ceres
+// multiplies it by PlusJacobian(x), which gives back the right Jacobian J (rows x Dof).
+template <class G, class J, class X>
+void write_jacobian(double* block, const J& Jr, const X& x) {
+  Eigen::Map<CeresMatrix<J::RowsAtCompileTime, G::RepSize>> out(block);
+  out.noalias() = Jr * x.ambient_minus_jacobian();
 }
 
 }  // namespace detail
@@ -310,6 +316,56 @@ class AbsolutePoseCost final : public ceres::SizedCostFunction<G_::Dof, G_::RepS
 
  private:
   detail::Whitened<G> w_;
+};
+
+// A ceres::CostFunction of M residuals over blocks of the groups G..., differentiated with Jets
+// in the tangents of its blocks (detail/tangent_jet.hpp): sum Dof derivatives per Jet, where
+// ceres::AutoDiffCostFunction over the same blocks carries sum RepSize (four SO3 blocks: 12
+// instead of 36).  The functor takes the blocks as groups:
+//   template <class T> bool operator()(const G1<T>& x1, ..., T* residuals) const;
+// with G<T> the group over T (LieGroup<typename G::Kernel::template Rebind<T>>), the functor
+// optim::Problem::add_autodiff_residual takes.
+//
+// The Jacobian written for block i is J_i MinusJacobian(x_i), J_i the right Jacobian: the exact
+// derivative of r(x_i (+) Minus(y_i, x_i)) at y_i = x_i, which agrees with r on the group, and
+// which Ceres' evaluator maps back to J_i with PlusJacobian(x_i).  Give every block a
+// CeresManifold<G_i> (any manifold with that PlusJacobian); without one, Ceres would step in the
+// ambient coefficients, off the group.
+template <class F, int M, LieGroupType... G>
+class TangentAutoDiffCost final : public ceres::SizedCostFunction<M, G::RepSize...> {
+  static_assert((std::is_same_v<typename G::Scalar, double> && ...), "blocks are double");
+  using Tangent = detail::TangentJet<typename G::Group...>;
+
+ public:
+  explicit TangentAutoDiffCost(F functor) : f_(std::move(functor)) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return evaluate(parameters, residuals, jacobians, std::index_sequence_for<G...>());
+  }
+
+  const F& functor() const { return f_; }
+  F& functor() { return f_; }
+
+ private:
+  template <std::size_t... I>
+  bool evaluate(double const* const* x, double* residuals, double** jacobians,
+                std::index_sequence<I...>) const {
+    if (jacobians == nullptr || ((jacobians[I] == nullptr) && ...)) {
+      return f_(typename G::Group(Eigen::Map<const typename G::Group>(x[I]))..., residuals);
+    }
+    std::array<typename Tangent::Jet, M> r;
+    if (!Tangent::evaluate(f_, x, r)) return false;
+    for (int k = 0; k < M; ++k) residuals[k] = r[k].a;
+    ((jacobians[I] == nullptr ? void()
+                              : detail::write_jacobian<typename G::Group>(
+                                    jacobians[I], Tangent::template jacobian<I, G::Dof>(r),
+                                    Eigen::Map<const typename G::Group>(x[I]))),
+     ...);
+    return true;
+  }
+
+  F f_;
 };
 
 }  // namespace liekit

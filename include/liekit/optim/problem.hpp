@@ -42,7 +42,7 @@
 #include "loss.hpp"
 
 #if __has_include(<ceres/jet.h>)
-#include <ceres/jet.h>
+#include "../detail/tangent_jet.hpp"
 #define LIEKIT_OPTIM_HAS_JET 1
 #else
 #define LIEKIT_OPTIM_HAS_JET 0
@@ -160,8 +160,7 @@ class Analytic final : public ResidualFunction {
 #if LIEKIT_OPTIM_HAS_JET
 template <int M, class F, class... Gs>
 class AutoDiff final : public ResidualFunction {
-  static constexpr int N = (Gs::Dof + ...);  // the Jet carries every variable's tangent
-  using Jet = ceres::Jet<double, N>;
+  using Tangent = detail::TangentJet<Gs...>;
 
  public:
   explicit AutoDiff(F f) : ResidualFunction(M, {Gs::Dof...}), f_(std::move(f)) {}
@@ -184,36 +183,19 @@ class AutoDiff final : public ResidualFunction {
     return f_(typename Gs::Group(Eigen::Map<const typename Gs::Group>(x[I]))..., r);
   }
 
-  // Offset of variable I in the Jet's derivative vector.
-  template <std::size_t I>
-  static constexpr int offset() {
-    constexpr std::array<int, sizeof...(Gs)> dofs{Gs::Dof...};
-    int o = 0;
-    for (std::size_t k = 0; k < I; ++k) o += dofs[k];
-    return o;
-  }
-
-  template <std::size_t I, class G>
-  static Rebind<G, Jet> perturbed(const double* x) {
-    Eigen::Matrix<Jet, G::Dof, 1> delta;
-    for (int k = 0; k < G::Dof; ++k) delta(k) = Jet(0.0, offset<I>() + k);
-    return Eigen::Map<const typename G::Group>(x).template cast<Jet>().rplus(delta);
-  }
-
   template <std::size_t... I>
   bool with_jacobians(const double* const* x, double* r, double* const* J,
                       std::index_sequence<I...>) const {
-    std::array<Jet, M> rj;
-    if (!f_(perturbed<I, Gs>(x[I])..., rj.data())) return false;
+    std::array<typename Tangent::Jet, M> rj;
+    if (!Tangent::evaluate(f_, x, rj)) return false;
     for (int i = 0; i < M; ++i) r[i] = rj[i].a;
-    (write<I, Gs::Dof>(rj, J[I]), ...);
+    (write(Tangent::template jacobian<I, Gs::Dof>(rj), J[I]), ...);
     return true;
   }
-  template <std::size_t I, int D>
-  static void write(const std::array<Jet, M>& rj, double* out) {
+  template <class B>
+  static void write(const B& block, double* out) {
     if (out == nullptr) return;
-    Eigen::Map<JacobianBlock<M, D>> m(out);
-    for (int i = 0; i < M; ++i) m.row(i) = rj[i].v.template segment<D>(offset<I>()).transpose();
+    Eigen::Map<JacobianBlock<M, B::ColsAtCompileTime>>{out} = block;
   }
 
   F f_;
