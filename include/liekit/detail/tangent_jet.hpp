@@ -21,7 +21,8 @@ namespace liekit::detail {
 
 // Jet widths are rounded up to whole SIMD registers of doubles: Eigen vectorizes a fixed-size
 // vector only with packets that divide its size, so 18 derivatives run on SSE's pairs where
-// 20 run on AVX's quadruples (four SO3 blocks with K = 5: 1.3x faster with the two idle slots).
+// 20 run on AVX's quadruples (the six SO3 blocks of a quintic spline residual: 1.5x faster with
+// the two idle slots).
 constexpr int simd_doubles() {
   return EIGEN_MAX_STATIC_ALIGN_BYTES >= 16 ? EIGEN_MAX_STATIC_ALIGN_BYTES / 8 : 1;
 }
