@@ -180,7 +180,7 @@ struct SplineResidual {
   bool residual(const std::array<liekit::optim::Rebind<G, T>, K + 1>& w, T* r) const {
     using GT = liekit::optim::Rebind<G, T>;
     const GT x = liekit::BSpline<K, GT>::eval_segment(w, u, 0.1);
-    Eigen::Map<typename GT::Tangent>{r} = (z_inv.template cast<T>() * x).log();
+    Eigen::Map<typename GT::Tangent>{r} = (z_inv * x).log();
     return true;
   }
   G z_inv;

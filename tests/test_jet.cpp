@@ -349,6 +349,38 @@ TYPED_TEST(JetTest, CastToJet) {
   }
 }
 
+// A double element times a Jet element, in both orders, equals the product after casting the
+// double factor: value and derivative parts to 1e-15 (SO3 multiplies the mixed scalars directly,
+// where only the summation order of Eigen's kernels may differ; the others cast).  Maps mix too.
+TYPED_TEST(JetTest, MixedScalarCompose) {
+  using G = TypeParam;
+  using J = typename TestFixture::J;
+  using GJ = typename TestFixture::GJ;
+  constexpr int N = TestFixture::kDof;
+  std::mt19937_64 urbg(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < 10; ++n) {
+    const G x = G::Random(urbg);
+    Eigen::Matrix<double, N, 1> a;
+    for (int k = 0; k < N; ++k) a(k) = u(urbg);
+    const GJ y = G::Random(urbg).template cast<J>() + variables<N>(a);  // nonzero derivatives
+    const auto xy = x * y;
+    const auto yx = y * x;
+    static_assert(std::is_same_v<std::remove_cvref_t<decltype(xy)>, GJ>);
+    static_assert(std::is_same_v<std::remove_cvref_t<decltype(yx)>, GJ>);
+    const GJ xy_cast = x.template cast<J>() * y, yx_cast = y * x.template cast<J>();
+    for (int i = 0; i < G::RepSize; ++i) {
+      EXPECT_NEAR(xy.coeffs()(i).a, xy_cast.coeffs()(i).a, 1e-15);
+      EXPECT_NEAR(yx.coeffs()(i).a, yx_cast.coeffs()(i).a, 1e-15);
+      EXPECT_TRUE(Near(xy.coeffs()(i).v, xy_cast.coeffs()(i).v, 1e-15));
+      EXPECT_TRUE(Near(yx.coeffs()(i).v, yx_cast.coeffs()(i).v, 1e-15));
+    }
+    const Eigen::Map<const G> xm(x.data());
+    const GJ xmy = xm * y;
+    EXPECT_TRUE(Near(value(xmy.log()), value(xy.log()), 0.0));
+  }
+}
+
 // ---- Ceres autodiff through Eigen::Map<const SE3<T>> parameter blocks ----------------------
 
 // The relative-pose residual (x_i^-1 x_j) (-) z over two 7-scalar SE3 blocks.

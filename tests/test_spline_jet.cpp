@@ -209,7 +209,7 @@ struct Residual {
   bool residual(const std::array<Rebind<G, T>, K + 1>& w, T* r) const {
     using GT = Rebind<G, T>;
     const GT x = liekit::BSpline<K, GT>::eval_segment(w, u, dt);
-    Eigen::Map<typename GT::Tangent>{r} = (z_inv.template cast<T>() * x).log();
+    Eigen::Map<typename GT::Tangent>{r} = (z_inv * x).log();
     return true;
   }
   G z_inv;

@@ -47,6 +47,20 @@ template <class A, class B>
 concept SameGroup = std::same_as < typename traits<std::remove_cvref_t<A>>::Kernel,
 typename traits<std::remove_cvref_t<B>>::Kernel > ;
 
+template <class G>
+using kernel_of = typename traits<std::remove_cvref_t<G>>::Kernel;
+
+// A is the group B is, over the real scalar of B's dual number (SO3d and SO3<ceres::Jet>): a
+// constant element and a variable one in an autodiff functor.
+template <class A, class B>
+concept RealAndDualGroup =
+    !std::same_as<typename kernel_of<B>::Scalar,
+                  detail::real_scalar_t<typename kernel_of<B>::Scalar>> &&
+    std::same_as<typename kernel_of<A>::Scalar,
+                 detail::real_scalar_t<typename kernel_of<B>::Scalar>> &&
+    std::same_as<typename kernel_of<A>::template Rebind<typename kernel_of<B>::Scalar>,
+                 kernel_of<B>>;
+
 template <class Kernel_>
 struct traits<LieGroup<Kernel_>> {
   using Kernel = Kernel_;
@@ -163,6 +177,23 @@ class LieGroupBase {
   template <class Other>
   requires SameGroup<Derived, Other> Group operator*(const LieGroupBase<Other>& y) const {
     return Group::from_coeffs_unchecked(Kernel::compose(coeffs(), y.coeffs()));
+  }
+  // x y with one factor over double and the other over ceres::Jet, e.g. a constant measurement
+  // times a variable in an autodiff functor: the group over the Jet.  Kernels that declare
+  // kMixedCompose multiply the two scalars directly (SO3: a double-by-Jet matrix product, half
+  // the Jet work of casting the constant first); the others cast it.
+  template <class Other>
+  requires RealAndDualGroup<Derived, Other> || RealAndDualGroup<Other, Derived>
+  auto operator*(const LieGroupBase<Other>& y) const {
+    using Dual =
+        std::conditional_t<RealAndDualGroup<Derived, Other>, typename Other::Scalar, Scalar>;
+    using K = typename Kernel::template Rebind<Dual>;
+    if constexpr (requires { K::kMixedCompose; }) {
+      return LieGroup<K>::from_coeffs_unchecked(K::compose(coeffs(), y.coeffs()));
+    } else {
+      return LieGroup<K>::from_coeffs_unchecked(K::compose(
+          coeffs().template cast<Dual>().eval(), y.coeffs().template cast<Dual>().eval()));
+    }
   }
   template <class Other>
   requires SameGroup<Derived, Other> Derived& operator*=(const LieGroupBase<Other>& y) {

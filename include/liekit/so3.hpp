@@ -39,10 +39,12 @@ struct SO3Kernel {
   using Vec3 = Eigen::Matrix<S, 3, 1>;
   using Mat3 = Eigen::Matrix<S, 3, 3>;
 
+  // over the coefficients' own scalar, so that compose can mix double and Jet factors
   template <class X>
-  static Eigen::Map<const Mat3> rot(const X& x) {
-    return Eigen::Map<const Mat3>(x.data());
+  static auto rot(const X& x) {
+    return Eigen::Map<const Eigen::Matrix<typename X::Scalar, 3, 3>>(x.data());
   }
+  static constexpr bool kMixedCompose = true;  // rot(x) * rot(y) is a mixed Eigen product
   static Coeffs pack(const Mat3& R) { return Eigen::Map<const Coeffs>(R.data()); }
 
   static Coeffs identity() { return pack(Mat3::Identity()); }
