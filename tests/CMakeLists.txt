@@ -12,6 +12,12 @@ set(LIEKIT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
 # Under the sanitizers, at -O1 rather than -Og: minutes of run time each at -Og.
 set(LIEKIT_SANITIZE_O1_TESTS test_fixed_lag test_eskf)
 
+# The tests of a Release build compile at -O2 rather than -O3: test_groups.cpp, the largest
+# unit, takes 168 s at -O2 against 294 s at -O3 (152 s at -O1, which would also drop strict
+# aliasing).  -O3 code is still built and run: the benchmarks and examples compile at -O3 and
+# run in ctest as smoke tests.
+option(LIEKIT_TESTS_O2 "Compile the tests at -O2 in Release builds (build time)" ON)
+
 # liekit_add_test(<name> [GMOCK] [SOURCE <file>] [LIBRARIES <lib>...])
 #   Builds tests/<name>.cpp (or SOURCE) against liekit::liekit and GTest::gtest_main (and
 #   GTest::gmock with GMOCK), and registers each gtest case with CTest.
@@ -40,6 +46,10 @@ function(liekit_add_test name)
     if(name IN_LIST LIEKIT_SANITIZE_O1_TESTS)
       target_compile_options(${name} PRIVATE -O1)
     endif()
+  endif()
+  if(LIEKIT_TESTS_O2)
+    # after CMAKE_CXX_FLAGS_RELEASE on the command line, so it wins
+    target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)
   endif()
   liekit_target_defaults(${name})
 
