@@ -200,9 +200,10 @@ TYPED_TEST(SplineJet, SplineObjectOverJets) {
 // A residual r = log(z^-1 x(t)) under Ceres's autodiff, in the functor's two signatures: over
 // the raw blocks for ceres::AutoDiffCostFunction (Jets over the raw coefficients, off-group
 // directions included), and over the blocks as groups for liekit::TangentAutoDiffCost (Jets over
-// the tangents, widths rounded up to whole SIMD registers: 8 for K = 1 on SO3, 12 for K = 2 on
-// SE2).  After the evaluator's product with the manifold's PlusJacobian, both must give the
-// analytic right Jacobian dr_expinv(r) J_a, to 1e-9 (exact up to rounding of O(1) entries).
+// the tangents, widths rounded up to whole SIMD registers: 9 becomes 10 for K = 2 on SE2 with
+// SSE2, 12 with AVX).  After the evaluator's product with the manifold's PlusJacobian, both must
+// give the analytic right Jacobian dr_expinv(r) J_a, to 1e-9 (exact up to rounding of O(1)
+// entries).
 template <int K, class G>
 struct Residual {
   template <class T>
