@@ -163,8 +163,9 @@ struct BundleKernel {
     if (J_p) J_p->setZero();
     for_each_part([&](auto i) {
       constexpr int P = Part<i>::PointDim, D = Part<i>::Dof;
-      typename Part<i>::PointJacobian Jx;
-      typename Part<i>::PointMatrix Jp;
+      // zeroed for GCC's -Wmaybe-uninitialized at -O2 (a dead store where no Jacobian is asked)
+      typename Part<i>::PointJacobian Jx = Part<i>::PointJacobian::Zero();
+      typename Part<i>::PointMatrix Jp = Part<i>::PointMatrix::Zero();
       y.template segment<P>(point_offset[i]) =
           K<i>::act(rep<i>(x), typename Part<i>::Point(p.template segment<P>(point_offset[i])),
                     J_x ? &Jx : nullptr, J_p ? &Jp : nullptr);
