@@ -352,7 +352,7 @@ class TangentAutoDiffCost final : public ceres::SizedCostFunction<M, G::RepSize.
   bool evaluate(double const* const* x, double* residuals, double** jacobians,
                 std::index_sequence<I...>) const {
     if (jacobians == nullptr || ((jacobians[I] == nullptr) && ...)) {
-      return f_(typename G::Group(Eigen::Map<const typename G::Group>(x[I]))..., residuals);
+      return Tangent::value(f_, x, residuals);
     }
     std::array<typename Tangent::Jet, M> r;
     if (!Tangent::evaluate(f_, x, r)) return false;

@@ -60,6 +60,12 @@ struct TangentJet {
     return y;
   }
 
+  // f(x_1, ..., x_n, r) over double, the blocks read as groups: the residual alone.
+  template <class F>
+  static bool value(const F& f, const double* const* x, double* r) {
+    return value(f, x, r, std::index_sequence_for<Gs...>());
+  }
+
   // f(x_1 (+) delta_1, ..., x_n (+) delta_n, r) over Jets; false where f returns false.
   template <class F, std::size_t M>
   static bool evaluate(const F& f, const double* const* x, std::array<Jet, M>& r) {
@@ -76,6 +82,10 @@ struct TangentJet {
   }
 
  private:
+  template <class F, std::size_t... I>
+  static bool value(const F& f, const double* const* x, double* r, std::index_sequence<I...>) {
+    return f(typename Gs::Group(Eigen::Map<const typename Gs::Group>(x[I]))..., r);
+  }
   template <class F, std::size_t M, std::size_t... I>
   static bool evaluate(const F& f, const double* const* x, std::array<Jet, M>& r,
                        std::index_sequence<I...>) {

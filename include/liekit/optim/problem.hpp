@@ -166,7 +166,7 @@ class AutoDiff final : public ResidualFunction {
   explicit AutoDiff(F f) : ResidualFunction(M, {Gs::Dof...}), f_(std::move(f)) {}
 
   bool evaluate(const double* const* x, double* r, double* const* J) const override {
-    if (!any_of(J)) return cost_only(x, r, std::index_sequence_for<Gs...>());
+    if (!any_of(J)) return Tangent::value(f_, x, r);
     return with_jacobians(x, r, J, std::index_sequence_for<Gs...>());
   }
 
@@ -176,11 +176,6 @@ class AutoDiff final : public ResidualFunction {
       if (J[i] != nullptr) return true;
     }
     return false;
-  }
-
-  template <std::size_t... I>
-  bool cost_only(const double* const* x, double* r, std::index_sequence<I...>) const {
-    return f_(typename Gs::Group(Eigen::Map<const typename Gs::Group>(x[I]))..., r);
   }
 
   template <std::size_t... I>
