@@ -8,6 +8,7 @@
 //   act acts on the concatenation of the parts' points.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <tuple>
@@ -36,6 +37,12 @@ struct BundleKernel {
   using Interface = BundleInterface<Derived>;
   template <std::size_t I>
   using Part = std::tuple_element_t<I, std::tuple<Parts...>>;
+
+  // The facts of a product are its parts': the rotations sit in the parts' tangents.
+  static constexpr std::string_view name = "Bundle";
+  static constexpr TangentBlock rotation{0, 0};
+  static constexpr bool commutative = (Parts::Kernel::commutative && ...);
+  static constexpr double log_radius = std::min({Parts::Kernel::log_radius...});
 
   using S = Scalar;
   using Coeffs = Eigen::Matrix<S, RepSize, 1>;
@@ -212,6 +219,13 @@ struct BundleKernel {
     for_each_part([&](auto i) {
       typename Part<i>::Coeffs ci = rep<i>(c);
       K<i>::normalize(ci);
+      rep<i>(c) = ci;
+    });
+  }
+  static void canonicalize(Coeffs& c) {
+    for_each_part([&](auto i) {
+      typename Part<i>::Coeffs ci = rep<i>(c);
+      Eigen::Map<typename Part<i>::Group>(ci.data()).canonicalize();
       rep<i>(c) = ci;
     });
   }

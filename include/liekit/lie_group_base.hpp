@@ -19,7 +19,10 @@
 #include <Eigen/Geometry>
 #include <concepts>
 #include <cstdint>
+#include <limits>
 #include <random>
+#include <string>
+#include <string_view>
 #include <type_traits>
 
 #include "detail/numerics.hpp"
@@ -29,6 +32,30 @@ namespace liekit {
 // traits<T> tells the base what T stores.  Specialised below for LieGroup and its Maps.
 template <class T>
 struct traits;
+
+// `size` coordinates of a tangent vector from `offset`; size 0 is none.
+struct TangentBlock {
+  int offset = 0, size = 0;
+};
+
+// What every kernel declares besides its formulas: the facts code elsewhere asks for, so no
+// table of groups is kept outside the group's own header.
+//   name          "SO3", "SE3", ... (a Bundle's full name comes from group_name<G>())
+//   rotation      where the rotation angle sits in the tangent ({0, 0}: none; a Bundle's are
+//                 its parts')
+//   commutative   x y = y x for all x, y (then ad = 0)
+//   log_radius    the largest rotation angle log returns (pi; 2 pi for the double cover S3;
+//                 infinity where log is global)
+// Optional: `static void canonicalize(Coeffs&)` picks one representative of an element stored
+// twice (SE3's q and -q); see LieGroupBase::canonicalize.
+template <class K>
+concept GroupKernel = requires {
+  typename K::Scalar;
+  { K::name } -> std::convertible_to<std::string_view>;
+  { K::rotation } -> std::convertible_to<TangentBlock>;
+  { K::commutative } -> std::convertible_to<bool>;
+  { K::log_radius } -> std::convertible_to<double>;
+};
 
 template <class Derived>
 class LieGroupBase;
@@ -42,6 +69,9 @@ template <class T>
 concept LieGroupType =
     std::derived_from<std::remove_cvref_t<T>, LieGroupBase<std::remove_cvref_t<T>>>;
 
+template <LieGroupType... Parts>
+struct BundleKernel;
+
 // Two group types share a kernel (the same group over the same scalar).
 template <class A, class B>
 concept SameGroup = std::same_as < typename traits<std::remove_cvref_t<A>>::Kernel,
@@ -49,6 +79,18 @@ typename traits<std::remove_cvref_t<B>>::Kernel > ;
 
 template <class G>
 using kernel_of = typename traits<std::remove_cvref_t<G>>::Kernel;
+
+// The group G over another scalar: Rebind<SE3d, ceres::Jet<double, 6>> is SE3<Jet>.
+template <class G, class T>
+using Rebind = LieGroup<typename kernel_of<G>::template Rebind<T>>;
+
+// G is a Bundle (a direct product, bundle.hpp): its facts are its parts'.
+template <class K>
+struct is_bundle_kernel : std::false_type {};
+template <LieGroupType... Parts>
+struct is_bundle_kernel<BundleKernel<Parts...>> : std::true_type {};
+template <class G>
+inline constexpr bool is_bundle_v = is_bundle_kernel<kernel_of<G>>::value;
 
 // A is the group B is, over the real scalar of B's dual number (SO3d and SO3<ceres::Jet>): a
 // constant element and a variable one in an autodiff functor.
@@ -70,6 +112,9 @@ template <class Derived>
 class LieGroupBase {
  public:
   using Kernel = typename traits<Derived>::Kernel;
+  static_assert(GroupKernel<Kernel>,
+                "a group kernel declares name, rotation, commutative and log_radius "
+                "(see GroupKernel in lie_group_base.hpp and docs/adding-a-group.md)");
   using Scalar = typename Kernel::Scalar;
   using Group = LieGroup<Kernel>;  // the owning type ("PlainObject")
 
@@ -301,9 +346,8 @@ class LieGroupBase {
   }
 
   template <class T>
-  LieGroup<typename Kernel::template Rebind<T>> cast() const {
-    return LieGroup<typename Kernel::template Rebind<T>>::from_coeffs_unchecked(
-        coeffs().template cast<T>());
+  Rebind<Derived, T> cast() const {
+    return Rebind<Derived, T>::from_coeffs_unchecked(coeffs().template cast<T>());
   }
 
   // Projects the coefficients back onto the group (unit norm, nearest rotation).
@@ -318,6 +362,17 @@ class LieGroupBase {
     Kernel::normalize(c);
     return Group::from_coeffs_unchecked(c);
   }
+
+  // Picks the canonical one of the coefficient vectors that store this element (SE3: qw >= 0;
+  // a Bundle part by part); the element is unchanged.  A no-op for groups stored once.
+  Derived& canonicalize() {
+    if constexpr (requires(Coeffs & c) { Kernel::canonicalize(c); }) {
+      Coeffs c = coeffs();
+      Kernel::canonicalize(c);
+      coeffs() = c;
+    }
+    return derived();
+  }
 };
 
 // Converts a right Jacobian of y = f(x) between groups into the left one,
@@ -331,6 +386,28 @@ auto left_jacobian(const JacobianType& J_right, const LieGroupBase<Y>& fx,
 template <class JacobianType, class X>
 auto left_jacobian(const JacobianType& J_right, const LieGroupBase<X>& x) {
   return (J_right * x.inverse().Ad()).eval();
+}
+
+// "SO3d", "SE3f", "Bundle<SE3d, R3d>": the kernel's name, the scalar's letter (d, f, or the
+// name of another scalar left out), a Bundle's parts.
+template <LieGroupType G>
+std::string group_name() {
+  using K = kernel_of<G>;
+  std::string name(K::name);
+  if constexpr (is_bundle_v<G>) {
+    name.append("<");
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      ((name.append(I == 0 ? "" : ", "), name.append(group_name<typename K::template Part<I>>())),
+       ...);
+    }
+    (std::make_index_sequence<K::Count>{});
+    name.append(">");
+  } else if constexpr (std::is_same_v<typename K::Scalar, double>) {
+    name.append("d");
+  } else if constexpr (std::is_same_v<typename K::Scalar, float>) {
+    name.append("f");
+  }
+  return name;
 }
 
 // ---- the owning type ---------------------------------------------------------------------

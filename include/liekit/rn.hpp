@@ -6,9 +6,25 @@
 //   act       p -> p + x,  d/dx = I,  d/dp = I
 #pragma once
 
+#include <array>
+#include <cstddef>
+
 #include "lie_group_base.hpp"
 
 namespace liekit {
+
+namespace detail {
+// "R" followed by the digits of N, as a constant string for RnKernel::name.
+template <int N>
+inline constexpr std::array<char, 12> rn_name = [] {
+  std::array<char, 12> s{'R'};
+  int digits = 1;
+  for (int n = N; n >= 10; n /= 10) ++digits;
+  for (int i = digits, n = N; i >= 1; --i, n /= 10)
+    s[static_cast<std::size_t>(i)] = char('0' + n % 10);
+  return s;
+}();
+}  // namespace detail
 
 template <class Derived>
 class RnInterface;
@@ -22,6 +38,10 @@ struct RnKernel {
   using Rebind = RnKernel<T, N>;
   template <class Derived>
   using Interface = RnInterface<Derived>;
+  static constexpr std::string_view name{detail::rn_name<N>.data()};
+  static constexpr TangentBlock rotation{0, 0};
+  static constexpr bool commutative = true;
+  static constexpr double log_radius = std::numeric_limits<double>::infinity();
 
   using S = Scalar;
   using Vec = Eigen::Matrix<S, N, 1>;

@@ -35,6 +35,10 @@ struct S3Kernel {
   using Rebind = S3Kernel<T>;
   template <class Derived>
   using Interface = S3Interface<Derived>;
+  static constexpr std::string_view name = "S3";
+  static constexpr TangentBlock rotation{0, 3};
+  static constexpr bool commutative = false;
+  static constexpr double log_radius = 2 * std::numbers::pi;
 
   using S = Scalar;
   using Coeffs = Eigen::Matrix<S, 4, 1>;

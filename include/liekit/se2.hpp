@@ -12,6 +12,8 @@
 //   dr_expinv(v, w) = [M^-1  -M^-1 u; 0 1]  for dr_exp = [M u; 0 1],  M^-1 = alpha I + (w/2) J
 #pragma once
 
+#include <numbers>
+
 #include "detail/checks.hpp"
 #include "detail/numerics.hpp"
 #include "detail/planar.hpp"
@@ -32,6 +34,10 @@ struct SE2Kernel {
   using Rebind = SE2Kernel<T>;
   template <class Derived>
   using Interface = SE2Interface<Derived>;
+  static constexpr std::string_view name = "SE2";
+  static constexpr TangentBlock rotation{2, 1};
+  static constexpr bool commutative = false;
+  static constexpr double log_radius = std::numbers::pi;
 
   using S = Scalar;
   using Coeffs = Eigen::Matrix<S, 4, 1>;

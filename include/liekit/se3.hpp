@@ -19,6 +19,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <numbers>
 
 #include "detail/checks.hpp"
 #include "detail/rotation.hpp"
@@ -40,6 +41,10 @@ struct SE3Kernel {
   using Rebind = SE3Kernel<T>;
   template <class Derived>
   using Interface = SE3Interface<Derived>;
+  static constexpr std::string_view name = "SE3";
+  static constexpr TangentBlock rotation{3, 3};
+  static constexpr bool commutative = false;
+  static constexpr double log_radius = std::numbers::pi;
 
   using S = Scalar;
   using Coeffs = Eigen::Matrix<S, 7, 1>;
@@ -194,6 +199,10 @@ struct SE3Kernel {
     return pack(Vec3(S(tx), S(ty), S(tz)), Rotation::random(urbg));
   }
   static void normalize(Coeffs& x) { x.template tail<4>() /= x.template tail<4>().norm(); }
+  // q and -q store the same motion; qw >= 0 is the canonical one (what Ceres sees).
+  static void canonicalize(Coeffs& x) {
+    if (x(6) < S(0)) x.template tail<4>() = -x.template tail<4>();
+  }
 
   template <class X, class Y, class Real>
   static bool is_approx(const X& x, const Y& y, const Real& tol) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/SVD>
+#include <numbers>
 
 #include "detail/checks.hpp"
 #include "detail/planar.hpp"
@@ -27,6 +28,10 @@ struct SO2Kernel {
   using Rebind = SO2Kernel<T>;
   template <class Derived>
   using Interface = SO2Interface<Derived>;
+  static constexpr std::string_view name = "SO2";
+  static constexpr TangentBlock rotation{0, 1};
+  static constexpr bool commutative = true;
+  static constexpr double log_radius = std::numbers::pi;
 
   using S = Scalar;
   using Coeffs = Eigen::Matrix<S, 4, 1>;

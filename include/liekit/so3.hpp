@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/SVD>
+#include <numbers>
 
 #include "detail/checks.hpp"
 #include "detail/rotation.hpp"
@@ -33,6 +34,10 @@ struct SO3Kernel {
   using Rebind = SO3Kernel<T>;
   template <class Derived>
   using Interface = SO3Interface<Derived>;
+  static constexpr std::string_view name = "SO3";
+  static constexpr TangentBlock rotation{0, 3};
+  static constexpr bool commutative = false;
+  static constexpr double log_radius = std::numbers::pi;
 
   using S = Scalar;
   using Coeffs = Eigen::Matrix<S, 9, 1>;

@@ -29,6 +29,10 @@ struct U1Kernel {
   using Rebind = U1Kernel<T>;
   template <class Derived>
   using Interface = U1Interface<Derived>;
+  static constexpr std::string_view name = "U1";
+  static constexpr TangentBlock rotation{0, 1};
+  static constexpr bool commutative = true;
+  static constexpr double log_radius = std::numbers::pi;
 
   using S = Scalar;
   using Coeffs = Eigen::Matrix<S, 2, 1>;
