@@ -22,11 +22,11 @@ constexpr double kPi = std::numbers::pi;
 // The angular part of a tangent (the rotation of SO3, the last 3 of SE3, ...), its norm.
 template <class G>
 double angle_of(const typename G::Tangent& e) {
-  using A = control::detail::AngularPart<typename G::Kernel>;
-  if constexpr (A::size == 0) {
+  constexpr TangentBlock r = G::Kernel::rotation;
+  if constexpr (r.size == 0) {
     return 0.0;
   } else {
-    return e.template segment<A::size>(A::offset).norm();
+    return e.template segment<r.size>(r.offset).norm();
   }
 }
 
@@ -49,9 +49,9 @@ typename G::Tangent tangent_with_angle(std::mt19937& rng, double angle) {
   std::normal_distribution<double> n;
   typename G::Tangent e;
   for (int i = 0; i < G::Dof; ++i) e(i) = n(rng);
-  using A = control::detail::AngularPart<typename G::Kernel>;
-  if constexpr (A::size > 0) {
-    auto w = e.template segment<A::size>(A::offset);
+  constexpr TangentBlock r = G::Kernel::rotation;
+  if constexpr (r.size > 0) {
+    auto w = e.template segment<r.size>(r.offset);
     w *= angle / w.norm();
   }
   return e;
@@ -219,7 +219,7 @@ TEST(PdTracking, SplineUnderBoundedDisturbance) {
   std::mt19937 rng(17);
   std::vector<G> ctrl{G::Identity()};
   for (int i = 1; i < 14; ++i) ctrl.push_back(ctrl.back() * G::exp(0.4 * T::Random()));
-  const BSpline<3, G> spline(0.0, 1.0, ctrl);
+  const spline::BSpline<3, G> spline(0.0, 1.0, ctrl);
   const auto ref = [&](double t) {
     PdReference<G> r;
     r.x = spline.eval(t, &r.v, &r.a);

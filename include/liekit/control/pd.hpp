@@ -15,9 +15,9 @@
 // Throttling.  The eigenvalues of dl_expinv(e) have real parts (l/2) cot(l/2) (15.8), which fall
 // to 0 as an angle l of e nears pi: the P term then fades and convergence crawls.  As the notes
 // advise, the angular part of e_X is limited to max_angle (pi/2 by default) in the P term, by
-// scaling the whole error of that group part (its direction is kept).  The angular parts are the
-// rotation of SO2/U1/SO3/S3, the last component of SE2 and the last three of SE3, part by part in
-// a Bundle; Rn has none.
+// scaling the whole error of that group part (its direction is kept).  The angular part is the
+// block the group's kernel declares as its `rotation` (the last three coordinates of SE3, none
+// for Rn), part by part in a Bundle.
 //
 // Gain condition (15.10), corrected.  For scalar gains (15.9) bounds dV/dt by minus the quadratic
 // form of  M = [c k_p (1 - eps), -c k_d / 2; -c k_d / 2, k_d - c]  in (|e_X|, |e_v|), where
@@ -35,66 +35,24 @@
 
 #include "../bundle.hpp"
 #include "../lie_group_base.hpp"
-#include "../rn.hpp"
-#include "../s3.hpp"
-#include "../se2.hpp"
-#include "../se3.hpp"
-#include "../so2.hpp"
-#include "../so3.hpp"
-#include "../u1.hpp"
 
 namespace liekit::control {
 
 namespace detail {
 
-// Where the rotation sits in a group's tangent: offset and size (size 0 for none).
-template <class Kernel>
-struct AngularPart {
-  static constexpr int offset = 0, size = 0;
-};
-template <class S>
-struct AngularPart<SO2Kernel<S>> {
-  static constexpr int offset = 0, size = 1;
-};
-template <class S>
-struct AngularPart<U1Kernel<S>> {
-  static constexpr int offset = 0, size = 1;
-};
-template <class S>
-struct AngularPart<SO3Kernel<S>> {
-  static constexpr int offset = 0, size = 3;
-};
-template <class S>
-struct AngularPart<S3Kernel<S>> {
-  static constexpr int offset = 0, size = 3;
-};
-template <class S>
-struct AngularPart<SE2Kernel<S>> {
-  static constexpr int offset = 2, size = 1;
-};
-template <class S>
-struct AngularPart<SE3Kernel<S>> {
-  static constexpr int offset = 3, size = 3;
-};
-
-template <class Kernel>
-struct IsBundle : std::false_type {};
-template <class... P>
-struct IsBundle<BundleKernel<P...>> : std::true_type {};
-
 // Scales e so that its angular part has norm at most max_angle (part by part in a Bundle).
-template <class Kernel, class V, class S>
+template <class G, class V, class S>
 void throttle_angle(V&& e, const S& max_angle) {
-  if constexpr (IsBundle<Kernel>::value) {
+  using Kernel = typename G::Kernel;
+  if constexpr (is_bundle_v<G>) {
     Kernel::for_each_part([&](auto i) {
       using Part = typename Kernel::template Part<i()>;
-      throttle_angle<typename Part::Kernel>(e.template segment<Part::Dof>(Kernel::dof_offset[i()]),
-                                            max_angle);
+      throttle_angle<Part>(e.template segment<Part::Dof>(Kernel::dof_offset[i()]), max_angle);
     });
-  } else if constexpr (AngularPart<Kernel>::size > 0) {
-    constexpr int o = AngularPart<Kernel>::offset, n = AngularPart<Kernel>::size;
+  } else if constexpr (Kernel::rotation.size > 0) {
+    constexpr TangentBlock r = Kernel::rotation;
     using std::sqrt;
-    const S angle = sqrt(e.template segment<n>(o).squaredNorm());
+    const S angle = sqrt(e.template segment<r.size>(r.offset).squaredNorm());
     if (angle > max_angle) e *= max_angle / angle;
   }
 }
@@ -148,7 +106,7 @@ class GeometricPd {
     const Tangent v_d = Ad * ref.v;
     const Tangent e_v = v_d - v;
     Tangent e_p = e_x;
-    detail::throttle_angle<typename G::Kernel>(e_p, max_angle_);
+    detail::throttle_angle<G>(e_p, max_angle_);
     if (out) *out = {e_x, e_v};
     return G::bracket(e_v, v_d) + Ad * ref.a + G::dl_expinv(e_p).transpose() * (kp_ * e_p) +
            kd_ * e_v;
