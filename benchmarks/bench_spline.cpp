@@ -55,7 +55,7 @@ std::vector<G> random_walk(int n, std::mt19937_64& urbg) {
 template <int K, class G>
 struct Fixture {
   std::mt19937_64 urbg{42};
-  liekit::BSpline<K, G> spline{0.0, 0.1, random_walk<G>(40, urbg)};
+  liekit::spline::BSpline<K, G> spline{0.0, 0.1, random_walk<G>(40, urbg)};
   std::array<double, kSamples> t;
   std::array<typename G::Tangent, kSamples> tangents;
   Fixture() {
@@ -113,7 +113,7 @@ void value_vel_acc(benchmark::State& state) {
 template <int K, class G>
 void value_jac(benchmark::State& state) {
   Fixture<K, G> f;
-  typename liekit::BSpline<K, G>::Jacobians J;
+  typename liekit::spline::BSpline<K, G>::Jacobians J;
   int s = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(f.spline.eval(f.t[s], nullptr, nullptr, J));
@@ -125,7 +125,7 @@ void value_jac(benchmark::State& state) {
 template <int K, class G>
 void all(benchmark::State& state) {
   Fixture<K, G> f;
-  typename liekit::BSpline<K, G>::Jacobians J;
+  typename liekit::spline::BSpline<K, G>::Jacobians J;
   typename G::Tangent vel, acc;
   int s = 0;
   for (auto _ : state) {
@@ -141,11 +141,11 @@ void segment_value_jac(benchmark::State& state) {
   std::array<std::array<G, K + 1>, kSamples> windows;
   std::array<double, kSamples> u;
   for (int s = 0; s < kSamples; ++s) windows[s] = f.window(s, u[s]);
-  typename liekit::BSpline<K, G>::Jacobians J;
+  typename liekit::spline::BSpline<K, G>::Jacobians J;
   int s = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(
-        liekit::BSpline<K, G>::eval_segment(windows[s], u[s], 0.1, nullptr, nullptr, &J));
+        liekit::spline::BSpline<K, G>::eval_segment(windows[s], u[s], 0.1, nullptr, nullptr, &J));
     benchmark::DoNotOptimize(J);
     s = (s + 1) % kSamples;
   }
@@ -158,11 +158,12 @@ void residual_analytic(benchmark::State& state) {
   std::array<double, kSamples> u;
   for (int s = 0; s < kSamples; ++s) windows[s] = f.window(s, u[s]);
   const G z_inv = G::Random(f.urbg).inverse();
-  typename liekit::BSpline<K, G>::Jacobians J;
+  typename liekit::spline::BSpline<K, G>::Jacobians J;
   std::array<typename G::Jacobian, K + 1> dr;
   int s = 0;
   for (auto _ : state) {
-    const G x = liekit::BSpline<K, G>::eval_segment(windows[s], u[s], 0.1, nullptr, nullptr, &J);
+    const G x =
+        liekit::spline::BSpline<K, G>::eval_segment(windows[s], u[s], 0.1, nullptr, nullptr, &J);
     typename G::Jacobian dlog;
     const typename G::Tangent r = (z_inv * x).log(&dlog);
     for (int a = 0; a <= K; ++a) dr[a].noalias() = dlog * J.value[a];
@@ -179,7 +180,7 @@ struct SplineResidual {
   template <class T>
   bool residual(const std::array<liekit::optim::Rebind<G, T>, K + 1>& w, T* r) const {
     using GT = liekit::optim::Rebind<G, T>;
-    const GT x = liekit::BSpline<K, GT>::eval_segment(w, u, 0.1);
+    const GT x = liekit::spline::BSpline<K, GT>::eval_segment(w, u, 0.1);
     Eigen::Map<typename GT::Tangent>{r} = (z_inv * x).log();
     return true;
   }

@@ -50,8 +50,8 @@ est::ImuRecording synthetic_trial() {
   sim.gyro_noise_density = 2e-4;
   sim.acc_noise_density = 2e-3;
   sim.mag_noise_density = 5e-2;
-  est::ImuRecording rec =
-      est::simulate_imu(liekit::BSpline<3, liekit::SE3d>(0.0, kKnotDt, ctrl), sim, "synthetic");
+  est::ImuRecording rec = est::simulate_imu(
+      liekit::spline::BSpline<3, liekit::SE3d>(0.0, kKnotDt, ctrl), sim, "synthetic");
   for (est::ImuSample& s : rec.samples) s.movement = s.t > kRest;
   return rec;
 }

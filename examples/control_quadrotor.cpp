@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   const std::vector<Vec3> waypoints = {{0, 0, 1},      {2, 1, 1.5},   {3, -1, 2},
                                        {1, -2.5, 1.5}, {-1.5, -1, 1}, {0, 0, 1}};
   const double dt = 2.0;  // seconds between waypoints
-  const liekit::BSpline<3, R3d> spline(0.0, dt, interpolating_control_points(waypoints));
+  const liekit::spline::BSpline<3, R3d> spline(0.0, dt, interpolating_control_points(waypoints));
   const double t_end = spline.t_max();
   double miss = 0;  // the interpolation at the knots, to rounding
   for (std::size_t k = 0; k < waypoints.size(); ++k) {

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
 
   std::mt19937_64 urbg(7);
   std::normal_distribution<double> normal;
-  std::vector<liekit::Sample<SE3d>> samples;
+  std::vector<liekit::spline::Sample<SE3d>> samples;
   for (int k = 0; k <= 200; ++k) {
     const double t = t0 + k * (t1 - t0) / 200;  // every 0.05 s
     SE3d::Tangent e;
@@ -54,10 +54,10 @@ int main(int argc, char** argv) {
     samples.push_back({t, truth(t).rplus(e)});
   }
 
-  liekit::FitOptions options;
+  liekit::spline::FitOptions options;
   options.value_sigma = sigma_p;  // one sigma for all coordinates: positions dominate
   options.smoothness = 1e-4;
-  const auto fit = liekit::fit_bspline<3>(samples, t0, dt, n, options);
+  const auto fit = liekit::spline::fit_bspline<3>(samples, t0, dt, n, options);
   const auto& s = fit.spline;
 
   double pos = 0, rot = 0, vel = 0, pos_samples = 0;

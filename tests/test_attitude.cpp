@@ -197,7 +197,7 @@ TEST(ImuModel, MatchesFiniteDifferencesOfTheTrajectory) {
 
 TEST(ImuModel, SimulationAtRestReadsGravityAndField) {
   // Four identical control poses: the sensor rests at R = I.
-  const liekit::BSpline<3, liekit::SE3d> still(0.0, 1.0, std::vector<liekit::SE3d>(4));
+  const liekit::spline::BSpline<3, liekit::SE3d> still(0.0, 1.0, std::vector<liekit::SE3d>(4));
   est::ImuSimulation sim;
   sim.gyro_bias = Vector3d(0.01, -0.02, 0.03);
   const est::ImuRecording rec = est::simulate_imu(still, sim);

@@ -83,7 +83,7 @@ TYPED_TEST(BezierTyped, QuadraticHitsEndsAndStartVelocity) {
     const G xa = G::Random(urbg), xb = xa.rplus(random_tangent<G>(0.8, urbg));
     const Tangent aa = random_tangent<G>(0.7, urbg);
     const double t0 = 0.3, t1 = 1.9, h = t1 - t0;
-    const auto s = liekit::BezierSpline<2, G>::quadratic(xa, aa, xb, t0, t1);
+    const auto s = liekit::spline::BezierSpline<2, G>::quadratic(xa, aa, xb, t0, t1);
     Tangent va, vb, acc;
     EXPECT_LT(dist(s.eval(t0, &va), xa), 1e-12);
     EXPECT_LT(dist(s.eval(t1, &vb, &acc), xb), 1e-12);
@@ -102,7 +102,7 @@ TYPED_TEST(BezierTyped, CubicHitsEndsAndEndVelocities) {
     const G xa = G::Random(urbg), xb = xa.rplus(random_tangent<G>(0.8, urbg));
     const Tangent aa = random_tangent<G>(0.7, urbg), ab = random_tangent<G>(0.7, urbg);
     const double t0 = -1.0, t1 = 0.6, h = t1 - t0;
-    const auto s = liekit::BezierSpline<3, G>::cubic(xa, aa, xb, ab, t0, t1);
+    const auto s = liekit::spline::BezierSpline<3, G>::cubic(xa, aa, xb, ab, t0, t1);
     Tangent va, vb, acca, accb;
     EXPECT_LT(dist(s.eval(t0, &va, &acca), xa), 1e-12);
     EXPECT_LT(dist(s.eval(t1, &vb, &accb), xb), 1e-12);
@@ -161,7 +161,7 @@ TYPED_TEST(BezierTyped, InterpolateC1) {
   const int n = 12;
   const auto x = random_walk<G>(n, 0.6, urbg);
   const auto t = random_times(n, urbg);
-  const auto s = liekit::BezierSpline<3, G>::interpolate_c1(t, x);
+  const auto s = liekit::spline::BezierSpline<3, G>::interpolate_c1(t, x);
   expect_interpolates(s, t, x);
   const auto j = joint_jumps(s);
   EXPECT_LT(j.vel_exact, 1e-12 * (1 + j.vel_scale));
@@ -175,9 +175,9 @@ TYPED_TEST(BezierTyped, InterpolateC2) {
   const int n = 12;
   const auto x = random_walk<G>(n, 0.6, urbg);
   const auto t = random_times(n, urbg);
-  typename liekit::BezierSpline<3, G>::FitReport report;
-  const auto s = liekit::BezierSpline<3, G>::interpolate_c2(
-      t, x, liekit::BezierSpline<3, G>::default_options(), &report);
+  typename liekit::spline::BezierSpline<3, G>::FitReport report;
+  const auto s = liekit::spline::BezierSpline<3, G>::interpolate_c2(
+      t, x, liekit::spline::BezierSpline<3, G>::default_options(), &report);
   EXPECT_LT(report.max_residual, 1e-10) << report.summary.message;
   expect_interpolates(s, t, x);
   const auto j = joint_jumps(s);
@@ -202,8 +202,8 @@ void c1_is_not_c2() {
   const int n = 10;
   const auto x = random_walk<G>(n, 1.0, urbg);
   const auto t = random_times(n, urbg);
-  const auto c1 = liekit::BezierSpline<3, G>::interpolate_c1(t, x);
-  const auto c2 = liekit::BezierSpline<3, G>::interpolate_c2(t, x);
+  const auto c1 = liekit::spline::BezierSpline<3, G>::interpolate_c1(t, x);
+  const auto c2 = liekit::spline::BezierSpline<3, G>::interpolate_c2(t, x);
   const auto j1 = joint_jumps(c1), j2 = joint_jumps(c2);
   EXPECT_GT(j1.acc_exact, 1e-2 * j1.acc_scale);
   EXPECT_GT(j1.acc_near, 1e-2 * j1.acc_scale);
@@ -257,8 +257,8 @@ TEST(Bezier, R3MatchesNaturalCubicSpline) {
   std::vector<Eigen::Vector3d> p;
   for (const auto& xi : x) p.push_back(xi.coeffs());
   const NaturalSpline ref(t, p);
-  const auto c1 = liekit::BezierSpline<3, R3d>::interpolate_c1(t, x);
-  const auto c2 = liekit::BezierSpline<3, R3d>::interpolate_c2(t, x);
+  const auto c1 = liekit::spline::BezierSpline<3, R3d>::interpolate_c1(t, x);
+  const auto c2 = liekit::spline::BezierSpline<3, R3d>::interpolate_c2(t, x);
   for (int k = 0; k <= 200; ++k) {
     const double tk = t.front() + (t.back() - t.front()) * k / 200.0;
     EXPECT_LT((c1(tk).coeffs() - ref(tk)).norm(), 1e-10) << tk;
@@ -269,7 +269,7 @@ TEST(Bezier, R3MatchesNaturalCubicSpline) {
 // The analytic Jacobians of the residual pieces of (19.14) against numerical_jacobian.
 template <class G>
 void residual_jacobians() {
-  using S = liekit::BezierSpline<3, G>;
+  using S = liekit::spline::BezierSpline<3, G>;
   using Tangent = typename G::Tangent;
   using Jacobian = typename G::Jacobian;
   std::mt19937_64 urbg(41);
@@ -328,7 +328,7 @@ void c2_converges(double step, double gap_lo, double gap_hi, int seed) {
   std::uniform_real_distribution<double> gap(gap_lo, gap_hi);
   std::vector<double> t{0.0};
   for (int i = 1; i < n; ++i) t.push_back(t.back() + gap(urbg));
-  using S = liekit::BezierSpline<3, G>;
+  using S = liekit::spline::BezierSpline<3, G>;
   typename S::FitReport report;
   const auto s = S::interpolate_c2(t, x, S::default_options(), &report);
   EXPECT_LT(report.max_residual, 1e-11)
@@ -353,8 +353,8 @@ TEST(Bezier, TwoPointsAndClampingAndNaN) {
   std::mt19937_64 urbg(61);
   const auto x = random_walk<SE3d>(2, 0.5, urbg);
   const std::vector<double> t{1.0, 3.0};
-  const auto c1 = liekit::BezierSpline<3, SE3d>::interpolate_c1(t, x);
-  const auto c2 = liekit::BezierSpline<3, SE3d>::interpolate_c2(t, x);
+  const auto c1 = liekit::spline::BezierSpline<3, SE3d>::interpolate_c1(t, x);
+  const auto c2 = liekit::spline::BezierSpline<3, SE3d>::interpolate_c2(t, x);
   // two points: the geodesic x0 exp(s log(x0^-1 x1)) for both
   const SE3d::Tangent d = x[1].rminus(x[0]);
   for (double s : {0.0, 0.25, 0.5, 0.9, 1.0}) {
@@ -376,7 +376,7 @@ TEST(Bezier, TwoPointsAndClampingAndNaN) {
 }
 
 TEST(Bezier, RejectsBadInput) {
-  using S = liekit::BezierSpline<3, SO3d>;
+  using S = liekit::spline::BezierSpline<3, SO3d>;
   std::mt19937_64 urbg(71);
   const auto x = random_walk<SO3d>(3, 0.5, urbg);
   const double inf = std::numeric_limits<double>::infinity();
@@ -389,7 +389,7 @@ TEST(Bezier, RejectsBadInput) {
   EXPECT_THROW(S::interpolate_c2({0.0, 1.0}, x), std::invalid_argument);
   EXPECT_THROW(S::cubic(x[0], SO3d::Tangent::Zero(), x[1], SO3d::Tangent::Zero(), 1.0, 1.0),
                std::invalid_argument);
-  using Q = liekit::BezierSpline<2, SO3d>;
+  using Q = liekit::spline::BezierSpline<2, SO3d>;
   EXPECT_THROW(Q::quadratic(x[0], SO3d::Tangent::Zero(), x[1], 2.0, 1.0), std::invalid_argument);
 }
 

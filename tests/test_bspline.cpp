@@ -35,7 +35,7 @@
 namespace {
 
 using namespace liekit_test;
-using liekit::BSpline;
+using liekit::spline::BSpline;
 using V1 = Eigen::Matrix<double, 1, 1>;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

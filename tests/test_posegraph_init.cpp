@@ -379,12 +379,12 @@ TEST(ChordalInitial, ProjectionFixesTheDeterminant) {
   std::mt19937_64 rng = liekit_test::make_rng(15);
   const Eigen::Matrix3d R = liekit::SO3d::Random(rng).matrix();
   const Eigen::Matrix3d M = R * Eigen::Vector3d(3.0, 2.0, -0.5).asDiagonal();
-  EXPECT_TRUE(MatrixNear(pg::init_detail::project_to_rotation<3>(M), R, 1e-13));
+  EXPECT_TRUE(MatrixNear(pg::detail::project_to_rotation<3>(M), R, 1e-13));
   const Eigen::Matrix2d R2 = liekit::SO2d::Random(rng).matrix();
   const Eigen::Matrix2d M2 = R2 * Eigen::Vector2d(2.0, -0.25).asDiagonal();
-  EXPECT_TRUE(MatrixNear(pg::init_detail::project_to_rotation<2>(M2), R2, 1e-13));
+  EXPECT_TRUE(MatrixNear(pg::detail::project_to_rotation<2>(M2), R2, 1e-13));
   const Eigen::Matrix3d N = 0.3 * R;  // a positive multiple projects to R
-  EXPECT_TRUE(MatrixNear(pg::init_detail::project_to_rotation<3>(N), R, 1e-13));
+  EXPECT_TRUE(MatrixNear(pg::detail::project_to_rotation<3>(N), R, 1e-13));
 }
 
 // Noisy helix, a spoiled odometry start: chordal rotations are far better (factor 5 on the

@@ -220,7 +220,7 @@ TEST(LeeQuadrotor, TracksABSplineReference) {
     for (const Vec3& p : w) r.push_back(R3d::from_vector(p));
     return r;
   }();
-  const BSpline<3, R3d> spline(0.0, 1.5, ctrl_pts);
+  const spline::BSpline<3, R3d> spline(0.0, 1.5, ctrl_pts);
   auto ref = [&](double t) {
     R3d::Tangent vel, acc, jerk;
     QuadrotorReference q;

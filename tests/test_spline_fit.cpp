@@ -33,10 +33,10 @@ std::vector<G> random_walk(int n, double step, std::mt19937_64& urbg) {
 // Samples of s at m + 1 equally spaced times over its interval, each perturbed by
 // exp(N(0, sigma^2 I)) on the right.
 template <int K, class G>
-std::vector<liekit::Sample<G>> sample(const liekit::BSpline<K, G>& s, int m, double sigma,
-                                      std::mt19937_64& urbg) {
+std::vector<liekit::spline::Sample<G>> sample(const liekit::spline::BSpline<K, G>& s, int m,
+                                              double sigma, std::mt19937_64& urbg) {
   std::normal_distribution<double> normal;
-  std::vector<liekit::Sample<G>> out;
+  std::vector<liekit::spline::Sample<G>> out;
   for (int k = 0; k <= m; ++k) {
     const double t = s.t_min() + k * (s.t_max() - s.t_min()) / m;
     typename G::Tangent e;
@@ -48,7 +48,8 @@ std::vector<liekit::Sample<G>> sample(const liekit::BSpline<K, G>& s, int m, dou
 
 // Root-mean-square and largest distance |log(a(t)^-1 b(t))| over 201 times.
 template <int K, class G>
-std::pair<double, double> distance(const liekit::BSpline<K, G>& a, const liekit::BSpline<K, G>& b) {
+std::pair<double, double> distance(const liekit::spline::BSpline<K, G>& a,
+                                   const liekit::spline::BSpline<K, G>& b) {
   double sum = 0, worst = 0;
   const int m = 200;
   for (int k = 0; k <= m; ++k) {
@@ -68,9 +69,9 @@ TYPED_TEST_SUITE(SplineFit, FitGroups);
 TYPED_TEST(SplineFit, RecoversAKnownSplineFromNoiselessSamples) {
   using G = TypeParam;
   std::mt19937_64 urbg(1);
-  const liekit::BSpline<3, G> truth(0.0, 0.5, random_walk<G>(10, 0.4, urbg));
+  const liekit::spline::BSpline<3, G> truth(0.0, 0.5, random_walk<G>(10, 0.4, urbg));
   const auto samples = sample(truth, 120, 0.0, urbg);
-  const auto fit = liekit::fit_bspline<3>(samples, 0.0, 0.5, 10);
+  const auto fit = liekit::spline::fit_bspline<3>(samples, 0.0, 0.5, 10);
   ASSERT_TRUE(fit.summary.converged()) << fit.summary.message;
   // A zero-residual problem: LM converges quadratically to rounding (cost ~1e-28 here); 1e-9 is
   // the scale of the xtol = 1e-12 steps it may stop before.
@@ -83,13 +84,13 @@ TYPED_TEST(SplineFit, RecoversAKnownSplineFromNoiselessSamples) {
 TYPED_TEST(SplineFit, NoiseDegradesTheFitInProportion) {
   using G = TypeParam;
   std::mt19937_64 urbg(2);
-  const liekit::BSpline<3, G> truth(0.0, 0.5, random_walk<G>(10, 0.4, urbg));
+  const liekit::spline::BSpline<3, G> truth(0.0, 0.5, random_walk<G>(10, 0.4, urbg));
   double previous = 0;
   for (const double sigma : {1e-4, 1e-3, 1e-2}) {
     const auto samples = sample(truth, 300, sigma, urbg);
-    liekit::FitOptions o;
+    liekit::spline::FitOptions o;
     o.value_sigma = sigma;
-    const auto fit = liekit::fit_bspline<3>(samples, 0.0, 0.5, 10, o);
+    const auto fit = liekit::spline::fit_bspline<3>(samples, 0.0, 0.5, 10, o);
     ASSERT_TRUE(fit.summary.converged()) << fit.summary.message;
     const auto [rms, worst] = distance(truth, fit.spline);
     // 60 parameters from 301 samples of 6 (3) coordinates: the fitted curve's error is a fraction
@@ -110,16 +111,17 @@ TYPED_TEST(SplineFit, NoiseDegradesTheFitInProportion) {
 TEST(SplineFit, VelocitySamplesDetermineTheCurve) {
   // One value sample fixes the start; body velocities everywhere fix the rest.
   std::mt19937_64 urbg(3);
-  const liekit::BSpline<4, SE3d> truth(1.0, 0.25, random_walk<SE3d>(12, 0.3, urbg));
-  std::vector<liekit::Sample<SE3d>> values{{truth.t_min(), truth(truth.t_min())}};
-  std::vector<liekit::VelocitySample<SE3d>> velocities;
+  const liekit::spline::BSpline<4, SE3d> truth(1.0, 0.25, random_walk<SE3d>(12, 0.3, urbg));
+  std::vector<liekit::spline::Sample<SE3d>> values{{truth.t_min(), truth(truth.t_min())}};
+  std::vector<liekit::spline::VelocitySample<SE3d>> velocities;
   for (int k = 0; k <= 100; ++k) {
     const double t = truth.t_min() + k * (truth.t_max() - truth.t_min()) / 100;
     SE3d::Tangent w;
     truth.eval(t, &w);
     velocities.push_back({t, w});
   }
-  const auto fit = liekit::fit_bspline<4>(values, 1.0, 0.25, 12, liekit::FitOptions(), velocities);
+  const auto fit = liekit::spline::fit_bspline<4>(values, 1.0, 0.25, 12,
+                                                  liekit::spline::FitOptions(), velocities);
   ASSERT_TRUE(fit.summary.converged()) << fit.summary.message;
   EXPECT_LT(distance(truth, fit.spline).second, 1e-8);  // as above, a zero-residual problem
 }
@@ -129,13 +131,13 @@ TEST(SplineFit, SmoothnessRegularizesSegmentsWithoutData) {
   // free (J^T J singular; LM still returns a finite answer); with it the fit is unique and its
   // acceleration small where there is no data.
   std::mt19937_64 urbg(4);
-  const liekit::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(12, 0.3, urbg));
+  const liekit::spline::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(12, 0.3, urbg));
   auto samples = sample(truth, 100, 0.0, urbg);
   std::erase_if(samples,
                 [&](const auto& s) { return s.t > 0.5 * (truth.t_min() + truth.t_max()); });
-  liekit::FitOptions o;
+  liekit::spline::FitOptions o;
   o.smoothness = 1e-3;
-  const auto fit = liekit::fit_bspline<3>(samples, 0.0, 1.0, 12, o);
+  const auto fit = liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 12, o);
   ASSERT_TRUE(fit.summary.converged()) << fit.summary.message;
   for (const SO3d& c : fit.spline.control_points()) EXPECT_TRUE(c.coeffs().allFinite());
   // Where there is data the fit follows it (the penalty is small): within 1e-2 rad.
@@ -151,9 +153,9 @@ TEST(SplineFit, SmoothnessRegularizesSegmentsWithoutData) {
 TEST(SplineFit, InformationMatricesWeighEachSample) {
   using Jacobian = SE3d::Jacobian;
   std::mt19937_64 urbg(6);
-  const liekit::BSpline<3, SE3d> truth(0.0, 0.5, random_walk<SE3d>(10, 0.4, urbg));
+  const liekit::spline::BSpline<3, SE3d> truth(0.0, 0.5, random_walk<SE3d>(10, 0.4, urbg));
   std::normal_distribution<double> normal;
-  std::vector<liekit::Sample<SE3d>> weighted, plain, isotropic;
+  std::vector<liekit::spline::Sample<SE3d>> weighted, plain, isotropic;
   const int m = 300;
   for (int k = 0; k <= m; ++k) {
     const double t = truth.t_min() + k * (truth.t_max() - truth.t_min()) / m;
@@ -169,11 +171,11 @@ TEST(SplineFit, InformationMatricesWeighEachSample) {
     plain.push_back({t, z});
     isotropic.push_back({t, z, Jacobian(Jacobian::Identity() / (0.05 * 0.05))});
   }
-  liekit::FitOptions o;
+  liekit::spline::FitOptions o;
   o.value_sigma = 0.05;
-  const auto fit_w = liekit::fit_bspline<3>(weighted, 0.0, 0.5, 10, o);
-  const auto fit_p = liekit::fit_bspline<3>(plain, 0.0, 0.5, 10, o);
-  const auto fit_i = liekit::fit_bspline<3>(isotropic, 0.0, 0.5, 10, o);
+  const auto fit_w = liekit::spline::fit_bspline<3>(weighted, 0.0, 0.5, 10, o);
+  const auto fit_p = liekit::spline::fit_bspline<3>(plain, 0.0, 0.5, 10, o);
+  const auto fit_i = liekit::spline::fit_bspline<3>(isotropic, 0.0, 0.5, 10, o);
   ASSERT_TRUE(fit_w.summary.converged() && fit_p.summary.converged() && fit_i.summary.converged());
   // The same normal equations, assembled from I / sigma^2 or from sigma: the same minimizer up to
   // the solver's tolerances (xtol 1e-12).
@@ -195,35 +197,37 @@ TEST(SplineFit, InformationMatricesWeighEachSample) {
 
 TEST(SplineFit, InformationThatIsNotPositiveDefiniteIsRefused) {
   std::mt19937_64 urbg(7);
-  const liekit::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(6, 0.3, urbg));
+  const liekit::spline::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(6, 0.3, urbg));
   auto samples = sample(truth, 10, 0.0, urbg);
   samples[4].information = SO3d::Jacobian(Eigen::Vector3d(1, 1, -1).asDiagonal());
   try {
-    liekit::fit_bspline<3>(samples, 0.0, 1.0, 6);
+    liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6);
     FAIL() << "an indefinite information matrix was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("sample 4"), std::string::npos) << e.what();
   }
   samples[4].information = SO3d::Jacobian::Identity();
   (*samples[4].information)(0, 1) = 0.5;  // not symmetric
-  EXPECT_THROW(liekit::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
+  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
   samples[4].information = SO3d::Jacobian::Identity() * std::nan("");
-  EXPECT_THROW(liekit::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
+  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
 }
 
 TEST(SplineFit, BadInputIsRefused) {
   std::mt19937_64 urbg(5);
-  const liekit::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(6, 0.3, urbg));
+  const liekit::spline::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(6, 0.3, urbg));
   auto samples = sample(truth, 10, 0.0, urbg);
-  EXPECT_THROW(liekit::fit_bspline<3>(samples, 0.0, 1.0, 3), std::invalid_argument);   // n <= K
-  EXPECT_THROW(liekit::fit_bspline<3>(samples, 0.0, -1.0, 6), std::invalid_argument);  // dt
-  EXPECT_THROW(liekit::fit_bspline<3>(std::vector<liekit::Sample<SO3d>>{}, 0.0, 1.0, 6),
-               std::invalid_argument);
-  liekit::FitOptions o;
+  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 3),
+               std::invalid_argument);  // n <= K
+  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, -1.0, 6), std::invalid_argument);  // dt
+  EXPECT_THROW(
+      liekit::spline::fit_bspline<3>(std::vector<liekit::spline::Sample<SO3d>>{}, 0.0, 1.0, 6),
+      std::invalid_argument);
+  liekit::spline::FitOptions o;
   o.value_sigma = 0;
-  EXPECT_THROW(liekit::fit_bspline<3>(samples, 0.0, 1.0, 6, o), std::invalid_argument);
+  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6, o), std::invalid_argument);
   samples.push_back({3.5, SO3d()});  // beyond t_max = 3
-  EXPECT_THROW(liekit::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
+  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
 }
 
 }  // namespace

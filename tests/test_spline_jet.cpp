@@ -97,7 +97,7 @@ Eigen::VectorXd values(const Vec& v) {
 // the K + 1 control points.  h = 1e-6: truncation ~h^2 and rounding ~eps / h, both below 1e-9.
 template <int K, class G>
 std::array<Eigen::MatrixXd, 3> differences(const std::array<G, K + 1>& x, double u, double dt) {
-  using Spline = liekit::BSpline<K, G>;
+  using Spline = liekit::spline::BSpline<K, G>;
   constexpr int N = (K + 1) * G::Dof;
   const double h = 1e-6;
   typename G::Tangent vel0, acc0;
@@ -136,10 +136,10 @@ TYPED_TEST(SplineJet, TangentJetsMatchDifferences) {
     const double u = std::uniform_real_distribution<double>(0, 1)(urbg), dt = 0.3;
     const std::array<GJ, K + 1> xj = tangent_jets<K>(x);
     typename GJ::Tangent vel, acc;
-    const GJ y = liekit::BSpline<K, GJ>::eval_segment(xj, u, dt, &vel, &acc);
+    const GJ y = liekit::spline::BSpline<K, GJ>::eval_segment(xj, u, dt, &vel, &acc);
 
     typename G::Tangent vel0, acc0;
-    const G y0 = liekit::BSpline<K, G>::eval_segment(x, u, dt, &vel0, &acc0);
+    const G y0 = liekit::spline::BSpline<K, G>::eval_segment(x, u, dt, &vel0, &acc0);
     const auto fd = differences<K, G>(x, u, dt);
     typename G::Coeffs c;
     for (int i = 0; i < G::RepSize; ++i) c(i) = y.coeffs()(i).a;
@@ -169,13 +169,13 @@ TYPED_TEST(SplineJet, SplineObjectOverJets) {
   for (int j = 0; j < 2 * K + 2; ++j) knots[static_cast<std::size_t>(j)] = 0.3 * j + 0.05 * (j % 3);
   const std::array<GJ, K + 1> xj = tangent_jets<K>(x);
   const std::vector<GJ> ctrl(xj.begin(), xj.end());
-  const liekit::BSpline<K, GJ> spline(knots, ctrl);
+  const liekit::spline::BSpline<K, GJ> spline(knots, ctrl);
   const double t = 0.5 * (spline.t_min() + spline.t_max());
   typename GJ::Tangent vel;
   const GJ y = spline.eval(t, &vel);
 
   std::vector<G> ctrl0(x.begin(), x.end());
-  const liekit::BSpline<K, G> spline0(knots, ctrl0);
+  const liekit::spline::BSpline<K, G> spline0(knots, ctrl0);
   typename G::Tangent vel0;
   const G y0 = spline0.eval(t, &vel0);
   const double h = 1e-6;
@@ -187,7 +187,7 @@ TYPED_TEST(SplineJet, SplineObjectOverJets) {
       typename G::Tangent e = G::Tangent::Zero();
       e(col % G::Dof) = side == 0 ? h : -h;
       c[static_cast<std::size_t>(col / G::Dof)] = c[static_cast<std::size_t>(col / G::Dof)] + e;
-      ys[side] = liekit::BSpline<K, G>(knots, c).eval(t, &vs[side]);
+      ys[side] = liekit::spline::BSpline<K, G>(knots, c).eval(t, &vs[side]);
     }
     const typename G::Tangent dx = (ys[0].rminus(y0) - ys[1].rminus(y0)) / (2 * h);
     const typename G::Tangent dv = (vs[0] - vs[1]) / (2 * h);
@@ -209,7 +209,7 @@ struct Residual {
   template <class T>
   bool residual(const std::array<Rebind<G, T>, K + 1>& w, T* r) const {
     using GT = Rebind<G, T>;
-    const GT x = liekit::BSpline<K, GT>::eval_segment(w, u, dt);
+    const GT x = liekit::spline::BSpline<K, GT>::eval_segment(w, u, dt);
     Eigen::Map<typename GT::Tangent>{r} = (z_inv * x).log();
     return true;
   }
@@ -259,8 +259,8 @@ TYPED_TEST(SplineJet, CeresAutoDiffEqualsTheAnalyticResidual) {
   static_cast<Residual<K, G>&>(groups) = setup;
   typename F::Tangent tangent(groups);
 
-  typename liekit::BSpline<K, G>::Jacobians J;
-  const G y = liekit::BSpline<K, G>::eval_segment(x, 0.37, 0.2, nullptr, nullptr, &J);
+  typename liekit::spline::BSpline<K, G>::Jacobians J;
+  const G y = liekit::spline::BSpline<K, G>::eval_segment(x, 0.37, 0.2, nullptr, nullptr, &J);
   typename G::Jacobian dlog;
   const typename G::Tangent r0 = (setup.z_inv * y).log(&dlog);
   const liekit::CeresManifold<G> manifold;

@@ -1,7 +1,9 @@
-// Splines on Lie groups (reference notes chapter 19): cumulative B-splines of any degree, their
-// least-squares fit, and piecewise Bezier curves with C1 / C2 interpolation.  The fit and the C2
-// interpolation use the optim component's sparse solver (header-only; Eigen only unless
-// LIEKIT_HAS_CHOLMOD).
+// liekit spline component (CMake: find_package(liekit COMPONENTS spline), liekit::spline):
+// splines on Lie groups (reference notes chapter 19), in namespace liekit::spline.
+//
+//   spline/bspline.hpp  cumulative B-splines of any degree, uniform or not, with Jacobians
+//   spline/fit.hpp      their least-squares fit to samples, by the optim component's sparse LM
+//   spline/bezier.hpp   piecewise Bezier curves, with C1 and C2 interpolation
 #pragma once
 
 #include "spline/bezier.hpp"

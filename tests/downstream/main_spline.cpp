@@ -10,10 +10,10 @@ int main() {
   using liekit::SO3d;
   std::vector<SO3d> ctrl;
   for (int i = 0; i < 8; ++i) ctrl.push_back(SO3d::exp(Eigen::Vector3d(0.3 * i, 0.1 * i, -0.2)));
-  const liekit::BSpline<3, SO3d> truth(0.0, 1.0, ctrl);
-  std::vector<liekit::Sample<SO3d>> samples;
+  const liekit::spline::BSpline<3, SO3d> truth(0.0, 1.0, ctrl);
+  std::vector<liekit::spline::Sample<SO3d>> samples;
   for (double t = truth.t_min(); t <= truth.t_max(); t += 0.1) samples.push_back({t, truth(t)});
-  const auto fit = liekit::fit_bspline<3>(samples, 0.0, 1.0, static_cast<int>(ctrl.size()));
+  const auto fit = liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, static_cast<int>(ctrl.size()));
   double err = 0.0;
   for (const auto& s : samples) err = std::max(err, fit.spline(s.t).rminus(s.value).norm());
   if (!(err < 1e-6)) {

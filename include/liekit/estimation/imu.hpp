@@ -81,8 +81,8 @@ struct ImuSimulation {
 
 // Samples the trajectory T_WI(t) every sim.dt over [t_min, t_max] and returns the readings with
 // the true attitude R_WI as truth (every sample flagged as movement), ready for broad_rmse.
-inline ImuRecording simulate_imu(const BSpline<3, SE3d>& trajectory, const ImuSimulation& sim,
-                                 const std::string& name = "synthetic") {
+inline ImuRecording simulate_imu(const spline::BSpline<3, SE3d>& trajectory,
+                                 const ImuSimulation& sim, const std::string& name = "synthetic") {
   if (!(sim.dt > 0) || !std::isfinite(sim.dt))
     throw std::invalid_argument("simulate_imu: dt must be finite and positive");
   std::mt19937_64 urbg(sim.seed);
@@ -118,9 +118,9 @@ inline ImuRecording simulate_imu(const BSpline<3, SE3d>& trajectory, const ImuSi
 // rotation increments up to max_angle [rad] about random axes, positions within +-reach [m]
 // (0.05 m every 0.5 s: accelerations of ~1 m/s^2, so gravity dominates the accelerometer).  The
 // first control pose has R = I, so the motion starts near level and facing north.
-inline BSpline<3, SE3d> random_trajectory(double duration, double knot_dt = 0.5,
-                                          double max_angle = 0.6, double reach = 0.05,
-                                          std::uint64_t seed = 7) {
+inline spline::BSpline<3, SE3d> random_trajectory(double duration, double knot_dt = 0.5,
+                                                  double max_angle = 0.6, double reach = 0.05,
+                                                  std::uint64_t seed = 7) {
   std::mt19937_64 urbg(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   const int n = static_cast<int>(std::ceil(duration / knot_dt)) + 3;
@@ -137,7 +137,7 @@ inline BSpline<3, SE3d> random_trajectory(double duration, double knot_dt = 0.5,
     for (int k = 0; k < 3; ++k) p[k] = reach * u(urbg);
     ctrl.push_back(SE3d::from_parts(R, p));
   }
-  return BSpline<3, SE3d>(0.0, knot_dt, std::move(ctrl));
+  return spline::BSpline<3, SE3d>(0.0, knot_dt, std::move(ctrl));
 }
 
 }  // namespace liekit::estimation

@@ -72,7 +72,7 @@ inline bool stereo_project(const StereoCamera& camera, const SE3d& P, const Eige
         0.0, camera.fy * iz, -camera.fy * Y * iz * iz;
     if (J_P) {
       J_P->leftCols<3>() = -dh_dp;
-      J_P->rightCols<3>() = dh_dp * detail::skew(p);
+      J_P->rightCols<3>() = dh_dp * liekit::detail::skew(p);
     }
     if (J_l) *J_l = dh_dp * Rt;
   }

@@ -114,7 +114,7 @@ struct G2oFile {
   std::vector<std::string> warnings;  // "<file>:<line>: ...", in line order
 };
 
-namespace g2o_detail {
+namespace detail {
 
 inline constexpr std::string_view kWholeFile = ": (whole file)";
 
@@ -358,18 +358,18 @@ std::pair<typename G::Jacobian, typename G::Jacobian> information_from_upper(
   return {rebuilt, repaired.cwiseSqrt().asDiagonal() * U.transpose()};
 }
 
-}  // namespace g2o_detail
+}  // namespace detail
 
 // The dimension (2 or 3) of a g2o file, from its first VERTEX_/EDGE_ tag of SE2 or SE3:QUAT;
 // G2oError if there is none or if tags of both dimensions appear.  Other tags are ignored.
 inline int g2o_dimension(std::istream& in, const std::string& name) {
-  using g2o_detail::at;
+  using detail::at;
   std::string text;
   int line = 0, dimension = 0, first_line = 0;
   std::string first_tag;
   while (std::getline(in, text)) {
     ++line;
-    const auto tokens = g2o_detail::tokenize(text);
+    const auto tokens = detail::tokenize(text);
     if (tokens.empty()) continue;
     int d = 0;
     if (tokens[0] == "VERTEX_SE2" || tokens[0] == "EDGE_SE2") d = 2;
@@ -387,7 +387,7 @@ inline int g2o_dimension(std::istream& in, const std::string& name) {
   }
   if (in.bad()) throw G2oError(name + ": read error after line " + std::to_string(line));
   if (dimension == 0) {
-    throw G2oError(name + std::string(g2o_detail::kWholeFile) +
+    throw G2oError(name + std::string(detail::kWholeFile) +
                    " expected a VERTEX_SE2, EDGE_SE2, VERTEX_SE3:QUAT or EDGE_SE3:QUAT line, "
                    "got none");
   }
@@ -409,8 +409,8 @@ G2oFile<G> read_g2o(std::istream& in, const std::string& name, const G2oReadOpti
   static_assert(std::same_as<G, SE2d> || std::same_as<G, SE3d>,
                 "read_g2o reads SE2d (VERTEX_SE2, EDGE_SE2) or SE3d (VERTEX_SE3:QUAT, "
                 "EDGE_SE3:QUAT) pose graphs");
-  using F = g2o_detail::Format<G>;
-  using g2o_detail::at;
+  using F = detail::Format<G>;
+  using detail::at;
   using Jacobian = typename G::Jacobian;
   constexpr std::size_t kPose = F::pose_fields;
   constexpr std::size_t kInfo = G::Dof * (G::Dof + 1) / 2;
@@ -444,21 +444,21 @@ G2oFile<G> read_g2o(std::istream& in, const std::string& name, const G2oReadOpti
   std::map<std::string, Skipped> skipped;
   std::vector<std::pair<int, std::string>> warnings;  // (line, message); line 0: whole file
 
-  const std::vector<std::string_view> vertex_names = g2o_detail::vertex_field_names<G>();
-  const std::vector<std::string_view> edge_names = g2o_detail::edge_field_names<G>();
-  const std::string vertex_layout = g2o_detail::join(vertex_names, 0, vertex_names.size());
-  const std::string edge_layout = g2o_detail::join(edge_names, 0, edge_names.size());
+  const std::vector<std::string_view> vertex_names = detail::vertex_field_names<G>();
+  const std::vector<std::string_view> edge_names = detail::edge_field_names<G>();
+  const std::string vertex_layout = detail::join(vertex_names, 0, vertex_names.size());
+  const std::string edge_layout = detail::join(edge_names, 0, edge_names.size());
 
   std::string text;
   int line = 0;
   std::array<double, kPose + kInfo> values{};
   while (std::getline(in, text)) {
     ++line;
-    const std::vector<std::string_view> tokens = g2o_detail::tokenize(text);
+    const std::vector<std::string_view> tokens = detail::tokenize(text);
     if (tokens.empty()) continue;
     const std::string_view tag = tokens[0];
     if (tag == F::vertex_tag) {
-      const g2o_detail::LineContext ctx{name, line, tokens, &vertex_names};
+      const detail::LineContext ctx{name, line, tokens, &vertex_names};
       ctx.expect_fields(2 + kPose, vertex_layout);
       const int id = ctx.id(1);
       for (std::size_t k = 0; k < kPose; ++k) values[k] = ctx.number(2 + k);
@@ -470,17 +470,17 @@ G2oFile<G> read_g2o(std::istream& in, const std::string& name, const G2oReadOpti
       vertex_line.emplace(id, line);
       vertices.push_back({id, F::pose(ctx, values.data(), 2, options), line});
     } else if (tag == F::edge_tag) {
-      const g2o_detail::LineContext ctx{name, line, tokens, &edge_names};
+      const detail::LineContext ctx{name, line, tokens, &edge_names};
       ctx.expect_fields(3 + kPose + kInfo, edge_layout);
       const int id_i = ctx.id(1), id_j = ctx.id(2);
       if (id_i == id_j) {
-        ctx.fail("expected an edge between two different poses", g2o_detail::join(tokens, 1, 2));
+        ctx.fail("expected an edge between two different poses", detail::join(tokens, 1, 2));
       }
       for (std::size_t k = 0; k < kPose + kInfo; ++k) values[k] = ctx.number(3 + k);
       const G z = F::pose(ctx, values.data(), 3, options);
       auto [information, sqrt_information] =
-          g2o_detail::information_from_upper<G>(ctx, values.data() + kPose, options, warnings);
-      const auto [it, inserted] = edge_line.emplace(g2o_detail::pair_key(id_i, id_j), line);
+          detail::information_from_upper<G>(ctx, values.data() + kPose, options, warnings);
+      const auto [it, inserted] = edge_line.emplace(detail::pair_key(id_i, id_j), line);
       if (!inserted) {
         warnings.emplace_back(
             line, at(name, line) + std::string(tag) + " " + std::to_string(id_i) + " " +
@@ -490,7 +490,7 @@ G2oFile<G> read_g2o(std::istream& in, const std::string& name, const G2oReadOpti
       edges.push_back({id_i, id_j, z, information, sqrt_information, line});
     } else if (tag == "FIX") {
       const std::vector<std::string_view> fix_names{"FIX"};
-      const g2o_detail::LineContext ctx{name, line, tokens, &fix_names};
+      const detail::LineContext ctx{name, line, tokens, &fix_names};
       if (tokens.size() < 2) ctx.fail("expected at least one id after FIX", tokens[0]);
       for (std::size_t k = 1; k < tokens.size(); ++k) fix_ids.emplace_back(ctx.id(k), line);
     } else {
@@ -514,7 +514,7 @@ G2oFile<G> read_g2o(std::istream& in, const std::string& name, const G2oReadOpti
                                             "' (first on this line)");
   }
   if (edges.empty()) {
-    throw G2oError(name + std::string(g2o_detail::kWholeFile) + " expected at least one " +
+    throw G2oError(name + std::string(detail::kWholeFile) + " expected at least one " +
                    std::string(F::edge_tag) + " line, got none");
   }
 
@@ -577,13 +577,13 @@ G2oFile<G> read_g2o(std::istream& in, const std::string& name, const G2oReadOpti
     int components = 0;
     graph.initial =
         spanning_tree_initial<G>(static_cast<int>(ids.size()), graph.edges, &components);
-    warnings.emplace_back(0, name + std::string(g2o_detail::kWholeFile) + " no " +
+    warnings.emplace_back(0, name + std::string(detail::kWholeFile) + " no " +
                                  std::string(F::vertex_tag) + " lines: the poses are the " +
                                  std::to_string(ids.size()) +
                                  " ids of the edges, initialised along a spanning tree of the "
                                  "measurements from the lowest id");
     if (components > 1) {
-      warnings.emplace_back(0, name + std::string(g2o_detail::kWholeFile) + " the graph has " +
+      warnings.emplace_back(0, name + std::string(detail::kWholeFile) + " the graph has " +
                                    std::to_string(components) +
                                    " connected components; each is initialised from the "
                                    "identity at its lowest id");
@@ -620,7 +620,7 @@ template <class G>
 void write_g2o(std::ostream& out, const Graph<G>& graph, const std::vector<G>& poses) {
   static_assert(std::same_as<G, SE2d> || std::same_as<G, SE3d>,
                 "write_g2o writes SE2d or SE3d pose graphs");
-  using F = g2o_detail::Format<G>;
+  using F = detail::Format<G>;
   const int n = graph.num_poses();
   const auto fail = [](const std::string& what) {
     throw std::invalid_argument("write_g2o: " + what);

@@ -34,9 +34,9 @@
 
 namespace liekit::posegraph {
 
-namespace init_detail {
+namespace detail {
 
-inline constexpr const char* kWhere = "posegraph::chordal_initial";
+inline constexpr const char* kChordalWhere = "posegraph::chordal_initial";
 
 // The nearest rotation to M in the Frobenius norm (SVD; det fixed by the last singular vector).
 template <int D>
@@ -104,7 +104,7 @@ class BlockLeastSquares {
       x = ldlt.solve(rhs_);
       ok = ldlt.info() == Eigen::Success && x.allFinite();
     }
-    liekit::detail::require(ok, kWhere, "the ", what, " system is not positive definite");
+    liekit::detail::require(ok, kChordalWhere, "the ", what, " system is not positive definite");
     std::vector<Value> out(static_cast<std::size_t>(n_));
     for (int k = 0; k < n_; ++k) {
       out[static_cast<std::size_t>(k)] =
@@ -150,12 +150,12 @@ void check_connected(const Graph<G>& graph, int anchor) {
   if (reached == n) return;
   int first = 0;
   while (seen[static_cast<std::size_t>(first)]) ++first;
-  liekit::detail::require(false, kWhere, "the graph is disconnected: ", n - reached, " of its ", n,
-                          " poses (the first is pose ", first,
+  liekit::detail::require(false, kChordalWhere, "the graph is disconnected: ", n - reached,
+                          " of its ", n, " poses (the first is pose ", first,
                           ") have no path of edges to the anchor ", anchor);
 }
 
-}  // namespace init_detail
+}  // namespace detail
 
 // The chordal estimate of every pose of graph (see the top of the file), the anchor keeping
 // its pose of graph.initial; anchor is graph.fixed[0] when graph.fixed is not empty.  Throws
@@ -164,44 +164,42 @@ void check_connected(const Graph<G>& graph, int anchor) {
 // a singular translation system.
 template <LieGroupType G>
 std::vector<G> chordal_initial(const Graph<G>& graph, int anchor = 0) {
-  static_assert(sesync_detail::is_rigid_motion<G>(), "chordal_initial needs SE2d or SE3d");
-  using init_detail::kWhere;
+  static_assert(detail::is_rigid_motion<G>(), "chordal_initial needs SE2d or SE3d");
+  using detail::kChordalWhere;
   constexpr int d = G::PointDim;
   using Mat = Eigen::Matrix<double, d, d>;
   using Vec = Eigen::Matrix<double, d, 1>;
   const int n = graph.num_poses();
-  liekit::detail::require(n > 0, kWhere, "the graph has no poses");
+  liekit::detail::require(n > 0, kChordalWhere, "the graph has no poses");
   if (!graph.fixed.empty()) anchor = graph.fixed.front();
-  liekit::detail::require(anchor >= 0 && anchor < n, kWhere, "the anchor ", anchor,
+  liekit::detail::require(anchor >= 0 && anchor < n, kChordalWhere, "the anchor ", anchor,
                           " is not a pose of the graph (0..", n - 1, ")");
-  for (const Edge<G>& e : graph.edges) sesync_detail::check_edge(e, n, kWhere);
-  init_detail::check_connected(graph, anchor);
+  for (const Edge<G>& e : graph.edges) detail::check_edge(e, n, kChordalWhere);
+  detail::check_connected(graph, anchor);
   if (n == 1) return graph.initial;
 
   const G& x_anchor = graph.initial[static_cast<std::size_t>(anchor)];
   const Mat I = Mat::Identity();
 
   // (a) X_k = R_k^T: residual X_j - R_ij^T X_i with weight kappa.
-  init_detail::BlockLeastSquares<d, d> rotations(n, anchor,
-                                                 sesync_detail::rotation_of(x_anchor).transpose());
+  detail::BlockLeastSquares<d, d> rotations(n, anchor, detail::rotation_of(x_anchor).transpose());
   for (const Edge<G>& e : graph.edges) {
-    const double kappa = sesync_detail::kappa_of(e, kWhere);
-    rotations.add(e.i, e.j, -sesync_detail::rotation_of(e.measurement).transpose(), I, kappa * I,
+    const double kappa = detail::kappa_of(e, kChordalWhere);
+    rotations.add(e.i, e.j, -detail::rotation_of(e.measurement).transpose(), I, kappa * I,
                   Mat::Zero());
   }
   std::vector<Mat> R = rotations.solve("rotation");
   for (int k = 0; k < n; ++k) {
     Mat& Rk = R[static_cast<std::size_t>(k)];
-    Rk = k == anchor ? sesync_detail::rotation_of(x_anchor)
-                     : init_detail::project_to_rotation<d>(Rk.transpose());
+    Rk = k == anchor ? detail::rotation_of(x_anchor)
+                     : detail::project_to_rotation<d>(Rk.transpose());
   }
 
   // (b) residual t_j - t_i - R_i t_ij with weight the translation information.
-  init_detail::BlockLeastSquares<d, 1> translations(n, anchor,
-                                                    sesync_detail::translation_of(x_anchor));
+  detail::BlockLeastSquares<d, 1> translations(n, anchor, detail::translation_of(x_anchor));
   for (const Edge<G>& e : graph.edges) {
     const Mat W = e.information.template topLeftCorner<d, d>();
-    const Vec c = R[static_cast<std::size_t>(e.i)] * sesync_detail::translation_of(e.measurement);
+    const Vec c = R[static_cast<std::size_t>(e.i)] * detail::translation_of(e.measurement);
     translations.add(e.i, e.j, -I, I, 0.5 * (W + W.transpose()), c);
   }
   const std::vector<Vec> t = translations.solve("translation");

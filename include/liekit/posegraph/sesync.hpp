@@ -49,7 +49,7 @@ struct SesyncWeights {
   double tau = 0.0;    // translation weight
 };
 
-namespace sesync_detail {
+namespace detail {
 
 template <class G>
 constexpr bool is_rigid_motion() {
@@ -122,15 +122,15 @@ void check_edge(const Edge<G>& e, int n, const char* where) {
                           e.j, ") names a pose outside 0..", n - 1);
 }
 
-}  // namespace sesync_detail
+}  // namespace detail
 
 // SE-Sync's weights of an edge from its information matrix (see the top of the file); throws
 // std::invalid_argument when a block it inverts is not positive definite.
 template <LieGroupType G>
 SesyncWeights sesync_weights(const Edge<G>& edge) {
-  static_assert(sesync_detail::is_rigid_motion<G>(), "sesync_weights needs SE2d or SE3d");
-  return SesyncWeights{sesync_detail::kappa_of(edge, "posegraph::sesync_weights"),
-                       sesync_detail::tau_of(edge, "posegraph::sesync_weights")};
+  static_assert(detail::is_rigid_motion<G>(), "sesync_weights needs SE2d or SE3d");
+  return SesyncWeights{detail::kappa_of(edge, "posegraph::sesync_weights"),
+                       detail::tau_of(edge, "posegraph::sesync_weights")};
 }
 
 // f(poses) = sum kappa ||R_j - R_i R_ij||_F^2 + tau ||t_j - t_i - R_i t_ij||^2 over the edges of
@@ -138,22 +138,24 @@ SesyncWeights sesync_weights(const Edge<G>& edge) {
 // of the graph or an edge names a pose outside it.
 template <LieGroupType G>
 double sesync_cost(const Graph<G>& graph, const std::vector<G>& poses) {
-  static_assert(sesync_detail::is_rigid_motion<G>(), "sesync_cost needs SE2d or SE3d");
-  using namespace sesync_detail;
+  static_assert(detail::is_rigid_motion<G>(), "sesync_cost needs SE2d or SE3d");
   constexpr const char* where = "posegraph::sesync_cost";
   const int n = static_cast<int>(poses.size());
   liekit::detail::require(n == graph.num_poses(), where, "given ", n, " poses for a graph of ",
                           graph.num_poses());
   double f = 0.0;
   for (const Edge<G>& e : graph.edges) {
-    check_edge(e, n, where);
-    const SesyncWeights w{kappa_of(e, where), tau_of(e, where)};
+    detail::check_edge(e, n, where);
+    const SesyncWeights w{detail::kappa_of(e, where), detail::tau_of(e, where)};
     const G& xi = poses[static_cast<std::size_t>(e.i)];
     const G& xj = poses[static_cast<std::size_t>(e.j)];
-    const Rotation<G> Ri = rotation_of(xi);
-    f += w.kappa * (rotation_of(xj) - Ri * rotation_of(e.measurement)).squaredNorm() +
-         w.tau * (translation_of(xj) - translation_of(xi) - Ri * translation_of(e.measurement))
-                     .squaredNorm();
+    const detail::Rotation<G> Ri = detail::rotation_of(xi);
+    const detail::Rotation<G> rotation_error =
+        detail::rotation_of(xj) - Ri * detail::rotation_of(e.measurement);
+    const detail::Translation<G> translation_error = detail::translation_of(xj) -
+                                                     detail::translation_of(xi) -
+                                                     Ri * detail::translation_of(e.measurement);
+    f += w.kappa * rotation_error.squaredNorm() + w.tau * translation_error.squaredNorm();
   }
   return f;
 }
@@ -163,32 +165,32 @@ double sesync_cost(const Graph<G>& graph, const std::vector<G>& poses) {
 template <LieGroupType G_>
 struct SesyncRelative {
   using G = typename G_::Group;
-  static_assert(sesync_detail::is_rigid_motion<G>(), "SesyncRelative needs SE2d or SE3d");
+  static_assert(detail::is_rigid_motion<G>(), "SesyncRelative needs SE2d or SE3d");
   static constexpr int d = G::PointDim;
   static constexpr int M = d * d + d;  // vec of the rotation residual, then the translation's
   using Residual = Eigen::Matrix<double, M, 1>;
   using Jacobian = Eigen::Matrix<double, M, G::Dof>;
-  using Rotation = sesync_detail::Rotation<G>;
-  using Translation = sesync_detail::Translation<G>;
+  using Rotation = detail::Rotation<G>;
+  using Translation = detail::Translation<G>;
 
   SesyncRelative(const G& measurement, const SesyncWeights& weights)
-      : R_ij(sesync_detail::rotation_of(measurement)),
-        t_ij(sesync_detail::translation_of(measurement)),
+      : R_ij(detail::rotation_of(measurement)),
+        t_ij(detail::translation_of(measurement)),
         sqrt_2kappa(std::sqrt(2.0 * weights.kappa)),
         sqrt_2tau(std::sqrt(2.0 * weights.tau)) {
     liekit::detail::require(weights.kappa >= 0 && weights.tau >= 0, "posegraph::SesyncRelative",
                             "the weights must be non-negative");
     for (int k = 0; k < G::Dof - d; ++k) {
-      generators[static_cast<std::size_t>(k)] = sesync_detail::generator<G>(k);
+      generators[static_cast<std::size_t>(k)] = detail::generator<G>(k);
     }
   }
   explicit SesyncRelative(const Edge<G>& edge)
       : SesyncRelative(edge.measurement, sesync_weights(edge)) {}
 
   bool operator()(const G& xi, const G& xj, Residual& r, Jacobian* Ji, Jacobian* Jj) const {
-    const Rotation Ri = sesync_detail::rotation_of(xi), Rj = sesync_detail::rotation_of(xj);
-    const Translation ti = sesync_detail::translation_of(xi);
-    const Translation tj = sesync_detail::translation_of(xj);
+    const Rotation Ri = detail::rotation_of(xi), Rj = detail::rotation_of(xj);
+    const Translation ti = detail::translation_of(xi);
+    const Translation tj = detail::translation_of(xj);
     const Rotation rot = Ri * R_ij - Rj;
     r.template head<d * d>() =
         sqrt_2kappa * Eigen::Map<const Eigen::Matrix<double, d * d, 1>>(rot.data());
@@ -233,7 +235,7 @@ void add_sesync_residuals(optim::Problem& problem, const Graph<G>& graph,
   liekit::detail::require(static_cast<int>(vars.size()) == n, where, "given ", vars.size(),
                           " variables for a graph of ", n, " poses");
   for (const Edge<G>& e : graph.edges) {
-    sesync_detail::check_edge(e, n, where);
+    detail::check_edge(e, n, where);
     problem.add_analytic_residual<SesyncRelative<G>::M>(SesyncRelative<G>(e),
                                                         vars[static_cast<std::size_t>(e.i)],
                                                         vars[static_cast<std::size_t>(e.j)]);

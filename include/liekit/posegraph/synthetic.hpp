@@ -185,7 +185,7 @@ struct GeneratedGraph {
   std::vector<int> outliers;  // indices into graph.edges of the outlier closures, increasing
 };
 
-namespace synthetic_detail {
+namespace detail {
 
 // A pose of the trajectory in double before the cast to G: world-from-body rotation and position.
 struct Frame {
@@ -413,7 +413,7 @@ void validate(const GeneratorOptions& o) {
   }
 }
 
-}  // namespace synthetic_detail
+}  // namespace detail
 
 // The graph of options.shape (see the top of the file).  G is SE2 or SE3 over float or double.
 template <LieGroupType G>
@@ -425,25 +425,25 @@ GeneratedGraph<G> make_graph(const GeneratorOptions& options) {
   static_assert(std::is_same_v<typename G::Kernel, SE2Kernel<S>> ||
                     std::is_same_v<typename G::Kernel, SE3Kernel<S>>,
                 "make_graph generates SE2 and SE3 graphs");
-  synthetic_detail::validate<G>(options);
+  detail::validate<G>(options);
 
-  std::mt19937_64 structure(synthetic_detail::stream_seed(options.seed, 0));
-  std::mt19937_64 noise(synthetic_detail::stream_seed(options.seed, 1));
+  std::mt19937_64 structure(detail::stream_seed(options.seed, 0));
+  std::mt19937_64 noise(detail::stream_seed(options.seed, 1));
 
-  synthetic_detail::Layout layout;
+  detail::Layout layout;
   if (options.shape == Shape::Sphere) {
-    layout = synthetic_detail::sphere_layout(options, structure);
+    layout = detail::sphere_layout(options, structure);
   } else if (options.shape == Shape::Torus) {
-    layout = synthetic_detail::torus_layout(options, structure);
+    layout = detail::torus_layout(options, structure);
   } else {
     const bool planar = kTrans == 2 || options.shape == Shape::Manhattan;
-    layout = synthetic_detail::grid_layout(options, planar, structure);
+    layout = detail::grid_layout(options, planar, structure);
   }
 
   GeneratedGraph<G> result;
   Graph<G>& graph = result.graph;
   graph.truth.reserve(layout.frames.size());
-  for (const auto& f : layout.frames) graph.truth.push_back(synthetic_detail::to_group<G>(f));
+  for (const auto& f : layout.frames) graph.truth.push_back(detail::to_group<G>(f));
 
   struct Model {
     Tangent sigma;

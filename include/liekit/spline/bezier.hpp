@@ -81,9 +81,9 @@
 #include "../rn.hpp"
 #include "bspline.hpp"
 
-namespace liekit {
+namespace liekit::spline {
 
-namespace bezier_detail {
+namespace detail {
 
 // Cumulative Bernstein basis of degree K in the power basis: b_j(s) = sum_l M[l][j] s^l,
 // j = 0..K (b_0 = 1).  B_{l,K}(s) = C(K,l) s^l (1-s)^(K-l) = C(K,l) sum_m C(K-l,m) (-1)^m s^(l+m).
@@ -111,7 +111,7 @@ constexpr std::array<std::array<double, K + 1>, K + 1> cumulative_bernstein() {
   return M;
 }
 
-}  // namespace bezier_detail
+}  // namespace detail
 
 template <int K, LieGroupType G_>
 class BezierSpline {
@@ -175,7 +175,7 @@ class BezierSpline {
   // recursion (19.26), (19.29) of BSpline, over the cumulative Bernstein basis.
   static G eval_segment(const Segment& seg, double s, double h = 1.0, Tangent* vel = nullptr,
                         Tangent* acc = nullptr) {
-    static constexpr spline_detail::Matrix<K> kBernstein = bezier_detail::cumulative_bernstein<K>();
+    static constexpr detail::Matrix<K> kBernstein = detail::cumulative_bernstein<K>();
     std::array<Tangent, K + 1> v;  // BSpline's indexing: v[1..K]
     v[0].setZero();
     for (int j = 1; j <= K; ++j) v[j] = seg.v[static_cast<std::size_t>(j - 1)];
@@ -360,7 +360,7 @@ class BezierSpline {
 
  private:
   static void check(bool ok, const std::string& what) {
-    if (!ok) throw std::invalid_argument("BezierSpline: " + what);
+    if (!ok) throw std::invalid_argument("spline::BezierSpline: " + what);
   }
 
   static void check_times(const std::vector<double>& t) {
@@ -438,4 +438,4 @@ class BezierSpline {
   std::vector<Segment> segments_;
 };
 
-}  // namespace liekit
+}  // namespace liekit::spline

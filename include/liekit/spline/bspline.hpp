@@ -48,9 +48,9 @@
 
 #include "../lie_group_base.hpp"
 
-namespace liekit {
+namespace liekit::spline {
 
-namespace spline_detail {
+namespace detail {
 
 // The cumulative basis of one segment as polynomial coefficients: b_a(u) = sum_l M[l][a] u^l,
 // a = 0..K (b_0 = 1).  tau are the 2K + 2 knots around the segment [tau[K], tau[K+1]].  Cox-de
@@ -148,7 +148,7 @@ struct Algebra<G> {
   static void add_identity(Mat& M, double d) { M.add_identity(typename G::Scalar(d)); }
 };
 
-}  // namespace spline_detail
+}  // namespace detail
 
 template <int K, LieGroupType G_>
 class BSpline {
@@ -233,8 +233,8 @@ class BSpline {
   // derivatives, for any cumulative basis given by its polynomial coefficients (a B-spline
   // segment's, or BezierSpline's Bernstein basis), at u in [0, 1] of a segment of length h.
   // v[1..K] are read (v[0] is not).
-  static G evaluate_product(const G& x0, const Tangent* v, const spline_detail::Matrix<K>& basis,
-                            double u, double h, Tangent* vel = nullptr, Tangent* acc = nullptr,
+  static G evaluate_product(const G& x0, const Tangent* v, const detail::Matrix<K>& basis, double u,
+                            double h, Tangent* vel = nullptr, Tangent* acc = nullptr,
                             Tangent* jerk = nullptr) {
     return evaluate_core(x0, v, nullptr, basis, u, h, vel, acc, jerk, nullptr);
   }
@@ -252,7 +252,7 @@ class BSpline {
 
  private:
   static void check(bool ok, const std::string& what) {
-    if (!ok) throw std::invalid_argument("liekit::BSpline: " + what);
+    if (!ok) throw std::invalid_argument("spline::BSpline: " + what);
   }
 
   void finish_construction() {
@@ -269,8 +269,8 @@ class BSpline {
         std::array<double, 2 * K + 2> tau{};
         for (int a = 0; a < 2 * K + 2; ++a) tau[a] = knots_[static_cast<std::size_t>(i - K + a)];
         basis_[static_cast<std::size_t>(i - K)] =
-            knots_[i + 1] > knots_[i] ? spline_detail::cumulative_basis<K>(tau)
-                                      : spline_detail::Matrix<K>{};  // empty segment: never used
+            knots_[i + 1] > knots_[i] ? detail::cumulative_basis<K>(tau)
+                                      : detail::Matrix<K>{};  // empty segment: never used
       }
     }
   }
@@ -312,8 +312,8 @@ class BSpline {
     return i;
   }
 
-  static constexpr spline_detail::Matrix<K> kUniform =
-      spline_detail::cumulative_basis<K>(spline_detail::integer_knots<K>());
+  static constexpr detail::Matrix<K> kUniform =
+      detail::cumulative_basis<K>(detail::integer_knots<K>());
 
   G evaluate(double t, Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians* J) const {
     if (std::isnan(t)) return nan_result(vel, acc, jerk, J);
@@ -334,13 +334,13 @@ class BSpline {
   // dl_expinv of each v_j when known (else nullptr).  A forward pass builds x, vel, acc, jerk by
   // (19.26), (19.29) and keeps each factor's exp, Ad and the derivatives of its step; the
   // Jacobians then come from one backward pass (see jacobians()).
-  using Alg = spline_detail::Algebra<G>;
+  using Alg = detail::Algebra<G>;
   using Mat = typename Alg::Mat;       // a Jacobian in the form the chains multiply fastest
   using DexpInv = std::array<Mat, 2>;  // {dr_expinv(v_j), dl_expinv(v_j)}
   static G evaluate_core(const G& x0, const Tangent* v, const DexpInv* dinv,
-                         const spline_detail::Matrix<K>& m, double u, double h, Tangent* vel,
-                         Tangent* acc, Tangent* jerk, Jacobians* J) {
-    const auto b = spline_detail::evaluate_basis<K>(m, u);
+                         const detail::Matrix<K>& m, double u, double h, Tangent* vel, Tangent* acc,
+                         Tangent* jerk, Jacobians* J) {
+    const auto b = detail::evaluate_basis<K>(m, u);
     const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
     // Jacobians of vel (acc) only when vel (acc) is asked for.
     const int jac_level = J == nullptr ? -1 : acc ? 2 : vel ? 1 : 0;
@@ -403,15 +403,16 @@ class BSpline {
   // differentiating every operation of the recursion (docs/spline.md).  Parts off the group, as
   // when Ceres differentiates raw coefficients, are projected onto it: no change once the
   // manifold's PlusJacobian multiplies them.
-  static constexpr bool kDualScalar = !std::is_same_v<detail::real_scalar_t<Scalar>, Scalar>;
+  static constexpr bool kDualScalar =
+      !std::is_same_v<liekit::detail::real_scalar_t<Scalar>, Scalar>;
 
   template <int, LieGroupType>
   friend class BSpline;
 
-  static G evaluate_dual(const G* x, const spline_detail::Matrix<K>& m, double u, double h,
-                         Tangent* vel, Tangent* acc) {
-    using Real = detail::real_scalar_t<Scalar>;
-    using GR = LieGroup<typename G::Kernel::template Rebind<Real>>;
+  static G evaluate_dual(const G* x, const detail::Matrix<K>& m, double u, double h, Tangent* vel,
+                         Tangent* acc) {
+    using Real = liekit::detail::real_scalar_t<Scalar>;
+    using GR = Rebind<G, Real>;
     using TR = typename GR::Tangent;
     constexpr int N = decltype(Scalar::v)::RowsAtCompileTime;
     // Row-major: a row is one Jet's derivative vector.
@@ -543,7 +544,7 @@ class BSpline {
   bool uniform_;
   std::vector<Tangent> deltas_;   // deltas_[j] = v_j = log(x_{j-1}^-1 x_j), deltas_[0] unused
   std::vector<DexpInv> dexpinv_;  // dexpinv_[j] = {dr_expinv(v_j), dl_expinv(v_j)}
-  std::vector<spline_detail::Matrix<K>> basis_;  // non-uniform: per segment i - K
+  std::vector<detail::Matrix<K>> basis_;  // non-uniform: per segment i - K
 };
 
-}  // namespace liekit
+}  // namespace liekit::spline

@@ -26,7 +26,7 @@
 #include "../optim/lm_sparse.hpp"
 #include "bspline.hpp"
 
-namespace liekit {
+namespace liekit::spline {
 
 template <LieGroupType G>
 struct Sample {
@@ -63,7 +63,7 @@ struct FitResult {
   optim::SparseSummary summary;
 };
 
-namespace spline_detail {
+namespace detail {
 
 // One residual over the K + 1 control points of a segment: what = 0 value L log(z^-1 x(t)),
 // 1 velocity L (vel(t) - w), 2 acceleration L acc(t), with L^T L the information.
@@ -129,13 +129,13 @@ Jacobian whitening(const std::optional<Jacobian>& information, double sigma, con
   const bool symmetric =
       omega.allFinite() && (omega - omega.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale;
   Eigen::LLT<Jacobian> llt(omega);
-  liekit::detail::require(symmetric && scale > 0 && llt.info() == Eigen::Success, "fit_bspline",
-                          what, " ", k,
+  liekit::detail::require(symmetric && scale > 0 && llt.info() == Eigen::Success,
+                          "spline::fit_bspline", what, " ", k,
                           ": the information matrix is not symmetric positive definite");
   return llt.matrixU();
 }
 
-}  // namespace spline_detail
+}  // namespace detail
 
 // Fits BSpline<K, G>(t0, dt, n control points) to the samples (all in [t0, t0 + (n - K) dt]).
 // Throws std::invalid_argument for bad sizes, times outside the interval, non-positive sigmas or an
@@ -148,11 +148,11 @@ FitResult<K, typename G_::Group> fit_bspline(
   using G = typename G_::Group;
   using liekit::detail::require;
   const int n = num_control_points;
-  require(n > K && std::isfinite(t0) && dt > 0 && std::isfinite(dt), "fit_bspline",
+  require(n > K && std::isfinite(t0) && dt > 0 && std::isfinite(dt), "spline::fit_bspline",
           "needs more than K control points, finite t0 and dt > 0");
-  require(!samples.empty(), "fit_bspline", "no samples");
+  require(!samples.empty(), "spline::fit_bspline", "no samples");
   require(options.value_sigma > 0 && options.velocity_sigma > 0 && options.smoothness >= 0,
-          "fit_bspline", "sigmas must be > 0 and smoothness >= 0");
+          "spline::fit_bspline", "sigmas must be > 0 and smoothness >= 0");
   const double t_end = t0 + (n - K) * dt;
   // The segment and u of t (the last segment holds t_end).
   auto locate = [&](double t, double& u) {
@@ -161,12 +161,12 @@ FitResult<K, typename G_::Group> fit_bspline(
     return s;
   };
   for (std::size_t k = 0; k < samples.size(); ++k) {
-    require(samples[k].t >= t0 && samples[k].t <= t_end, "fit_bspline", "sample ", k,
+    require(samples[k].t >= t0 && samples[k].t <= t_end, "spline::fit_bspline", "sample ", k,
             " at t = ", samples[k].t, " is outside [", t0, ", ", t_end, "]");
   }
   for (std::size_t k = 0; k < velocities.size(); ++k) {
-    require(velocities[k].t >= t0 && velocities[k].t <= t_end, "fit_bspline", "velocity sample ", k,
-            " is outside [", t0, ", ", t_end, "]");
+    require(velocities[k].t >= t0 && velocities[k].t <= t_end, "spline::fit_bspline",
+            "velocity sample ", k, " is outside [", t0, ", ", t_end, "]");
   }
 
   // Start: the sample nearest to each Greville abscissa t0 + dt (i - (K - 1) / 2).
@@ -184,21 +184,20 @@ FitResult<K, typename G_::Group> fit_bspline(
   std::vector<int> vars;
   for (G& c : ctrl) vars.push_back(problem.add_variable(c).index);
   auto window = [&](int s) { return std::vector<int>(vars.begin() + s, vars.begin() + s + K + 1); };
-  using Residual = spline_detail::SegmentResidual<K, G>;
+  using Residual = detail::SegmentResidual<K, G>;
   const typename G::Tangent zero = G::Tangent::Zero();
   for (std::size_t k = 0; k < samples.size(); ++k) {
     double u;
     const int s = locate(samples[k].t, u);
-    const auto L =
-        spline_detail::whitening(samples[k].information, options.value_sigma, "sample", k);
+    const auto L = detail::whitening(samples[k].information, options.value_sigma, "sample", k);
     problem.add_residual(std::make_unique<Residual>(0, u, dt, G(samples[k].value), zero, L),
                          window(s));
   }
   for (std::size_t k = 0; k < velocities.size(); ++k) {
     double u;
     const int s = locate(velocities[k].t, u);
-    const auto L = spline_detail::whitening(velocities[k].information, options.velocity_sigma,
-                                            "velocity sample", k);
+    const auto L =
+        detail::whitening(velocities[k].information, options.velocity_sigma, "velocity sample", k);
     problem.add_residual(
         std::make_unique<Residual>(1, u, dt, G::Identity(), velocities[k].velocity, L), window(s));
   }
@@ -213,4 +212,4 @@ FitResult<K, typename G_::Group> fit_bspline(
   return {BSpline<K, G>(t0, dt, ctrl), std::move(summary)};
 }
 
-}  // namespace liekit
+}  // namespace liekit::spline
