@@ -178,8 +178,8 @@ void residual_analytic(benchmark::State& state) {
 template <int K, class G>
 struct SplineResidual {
   template <class T>
-  bool residual(const std::array<liekit::optim::Rebind<G, T>, K + 1>& w, T* r) const {
-    using GT = liekit::optim::Rebind<G, T>;
+  bool residual(const std::array<liekit::Rebind<G, T>, K + 1>& w, T* r) const {
+    using GT = liekit::Rebind<G, T>;
     const GT x = liekit::spline::BSpline<K, GT>::eval_segment(w, u, 0.1);
     Eigen::Map<typename GT::Tangent>{r} = (z_inv * x).log();
     return true;
@@ -202,14 +202,14 @@ struct CeresCost<K, G, std::index_sequence<A...>> {
   struct Raw : SplineResidual<K, G> {
     template <class T>
     bool operator()(Element<A, const T*>... x, T* r) const {
-      using GT = liekit::optim::Rebind<G, T>;
+      using GT = liekit::Rebind<G, T>;
       return this->residual(std::array<GT, K + 1>{GT(Eigen::Map<const GT>(x))...}, r);
     }
   };
   struct Groups : SplineResidual<K, G> {
     template <class T>  // T is deduced from r: the groups' Rebind is not deducible
-    bool operator()(const Element<A, liekit::optim::Rebind<G, T>>&... x, T* r) const {
-      return this->residual(std::array<liekit::optim::Rebind<G, T>, K + 1>{x...}, r);
+    bool operator()(const Element<A, liekit::Rebind<G, T>>&... x, T* r) const {
+      return this->residual(std::array<liekit::Rebind<G, T>, K + 1>{x...}, r);
     }
   };
   using Autodiff = ceres::AutoDiffCostFunction<Raw, G::Dof, block(A)...>;

@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "liekit/ceres/problem_autodiff.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 #include "liekit/optim/covariance.hpp"
@@ -30,12 +31,13 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
 using liekit::R3d;
+using liekit::Rebind;
 using liekit::SE2d;
 using liekit::SE3d;
+using liekit::optim::add_autodiff_residual;
 using liekit::optim::Covariance;
 using liekit::optim::CovarianceOptions;
 using liekit::optim::Problem;
-using liekit::optim::Rebind;
 using liekit::optim::Var;
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -150,14 +152,14 @@ void build(Graph& g, bool first_constant, GraphProblem& out) {
   for (R3d& l : g.points) out.points.push_back(out.problem.add_variable(l));
   if (first_constant) out.problem.set_constant(out.poses[0]);
   for (const Graph::Edge& e : g.edges) {
-    out.problem.add_autodiff_residual<6>(Between{e.z, g.w},
-                                         out.poses[static_cast<std::size_t>(e.a)],
-                                         out.poses[static_cast<std::size_t>(e.b)]);
+    add_autodiff_residual<6>(out.problem, Between{e.z, g.w},
+                             out.poses[static_cast<std::size_t>(e.a)],
+                             out.poses[static_cast<std::size_t>(e.b)]);
   }
   for (const Graph::Observation& o : g.observations) {
-    out.problem.add_autodiff_residual<3>(Landmark{o.m, g.sigma_point},
-                                         out.poses[static_cast<std::size_t>(o.pose)],
-                                         out.points[static_cast<std::size_t>(o.point)]);
+    add_autodiff_residual<3>(out.problem, Landmark{o.m, g.sigma_point},
+                             out.poses[static_cast<std::size_t>(o.pose)],
+                             out.points[static_cast<std::size_t>(o.point)]);
   }
 }
 
@@ -378,7 +380,7 @@ TEST(Covariance, ErrorsAndFailures) {
   GraphProblem gp;
   build(g, true, gp);
   int mode = 0;
-  gp.problem.add_autodiff_residual<1>(Sabotage{&mode}, gp.poses[1]);
+  add_autodiff_residual<1>(gp.problem, Sabotage{&mode}, gp.poses[1]);
   for (const Method method : {Method::Dense, Method::Sparse}) {
     SCOPED_TRACE(method == Method::Dense ? "dense" : "sparse");
     Covariance cov(CovarianceOptions{.method = method});

@@ -16,6 +16,7 @@
 #include <tuple>
 #include <vector>
 
+#include "liekit/ceres/problem_autodiff.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/problem.hpp"
 #include "liekit/rn.hpp"
@@ -26,7 +27,8 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace nist = liekit::nist;
-using liekit::optim::Rebind;
+using liekit::Rebind;
+using liekit::optim::add_autodiff_residual;
 
 // NIST's pass mark: 6 correct significant digits.
 constexpr double kMinLre = 6.0;
@@ -71,7 +73,7 @@ Solution solve(const nist::Problem& p, const Eigen::VectorXd& start, bool sparse
   liekit::optim::Problem problem;
   const auto v = problem.add_variable(b);
   for (Eigen::Index i = 0; i < p.num_observations(); ++i) {
-    problem.add_autodiff_residual<1>(Observation<M>{&p, i}, v);
+    add_autodiff_residual<1>(problem, Observation<M>{&p, i}, v);
   }
   Solution out;
   if (sparse) {

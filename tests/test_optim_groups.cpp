@@ -29,6 +29,7 @@
 #include <random>
 #include <vector>
 
+#include "liekit/ceres/problem_autodiff.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 #include "liekit/optim/lm_sparse.hpp"
@@ -39,11 +40,12 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using Eigen::Vector4d;
+using liekit::Rebind;
 using liekit::S3d;
 using liekit::SE3d;
 using liekit::SO3d;
+using liekit::optim::add_autodiff_residual;
 using liekit::optim::Problem;
-using liekit::optim::Rebind;
 using liekit::optim::Var;
 
 using Vector9d = Eigen::Matrix<double, 9, 1>;
@@ -191,7 +193,7 @@ TEST(OptimGroups, ChordalRotationAveraging) {
   const Matrix3d E = expected.rotation_matrix();
   ASSERT_LT((E.transpose() * E - Matrix3d::Identity()).norm(), 1e-14);  // a rotation
   const auto build = [&](Problem& p, Var<SO3d> v) {
-    for (const SO3d& Ri : Rs) p.add_autodiff_residual<9>(Chordal{Ri}, v);
+    for (const SO3d& Ri : Rs) add_autodiff_residual<9>(p, Chordal{Ri}, v);
   };
   const double tol = solution_tolerance(expected, build);
   // From the identity and from 2 rad away from the answer (less than pi, so downhill from there
@@ -233,7 +235,7 @@ TEST(OptimGroups, ChordalAnalyticJacobian) {
   }
   {
     Problem p;
-    p.add_autodiff_residual<9>(Chordal{Ri}, p.add_variable(x));
+    add_autodiff_residual<9>(p, Chordal{Ri}, p.add_variable(x));
     ASSERT_TRUE(liekit::optim::evaluate(p, rj, &Jj));
   }
   EXPECT_EQ(ra, r);
@@ -307,7 +309,7 @@ TEST(OptimGroups, QuaternionAveraging) {
   const std::vector<Vector4d> qs = aligned(raw);
   const S3d expected = quaternion_mean(qs);
   const auto build = [&](Problem& p, Var<S3d> v) {
-    for (const Vector4d& qi : qs) p.add_autodiff_residual<4>(QuaternionDifference{qi}, v);
+    for (const Vector4d& qi : qs) add_autodiff_residual<4>(p, QuaternionDifference{qi}, v);
   };
   const double tol = solution_tolerance(expected, build);
   // The identity, 1.25 rad away on the sphere (a rotation of 2.5 rad), and 2.8 rad away (in the
@@ -339,7 +341,7 @@ TEST(OptimGroups, QuaternionAveraging) {
   EXPECT_LT((J - Jn).norm(), kNumericalTol * Jn.norm());
   S3d x = q0;
   Problem p;
-  p.add_autodiff_residual<4>(QuaternionDifference{qs[3]}, p.add_variable(x));
+  add_autodiff_residual<4>(p, QuaternionDifference{qs[3]}, p.add_variable(x));
   Eigen::VectorXd rj;
   Eigen::MatrixXd Jj;
   ASSERT_TRUE(liekit::optim::evaluate(p, rj, &Jj));
@@ -381,7 +383,7 @@ TEST(OptimGroups, KarcherMeanOfASymmetricSample) {
     Rs.push_back(C * SO3d::exp(-v));
   }
   const auto build = [&](Problem& p, Var<SO3d> v) {
-    for (const SO3d& Ri : Rs) p.add_autodiff_residual<3>(Geodesic{Ri}, v);
+    for (const SO3d& Ri : Rs) add_autodiff_residual<3>(p, Geodesic{Ri}, v);
   };
   const double tol = solution_tolerance(C, build);
   const std::vector<SO3d> starts = {SO3d::Identity(), C * SO3d::exp(2.0 * unit3(urbg))};
@@ -446,7 +448,7 @@ TEST(OptimGroups, PointSetRegistration) {
   ASSERT_LT(expected.rminus(T_true).norm(), 0.05);  // the noise moves the answer by ~0.01
   const auto build = [&](Problem& p, Var<SE3d> v) {
     for (std::size_t i = 0; i < P.size(); ++i) {
-      p.add_autodiff_residual<3>(Registration{P[i], Q[i]}, v);
+      add_autodiff_residual<3>(p, Registration{P[i], Q[i]}, v);
     }
   };
   const double tol = solution_tolerance(expected, build);

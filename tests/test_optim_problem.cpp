@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "liekit/ceres/problem_autodiff.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 #include "liekit/optim/problem.hpp"
@@ -14,11 +15,12 @@ namespace {
 
 using liekit::Bundle;
 using liekit::R3d;
+using liekit::Rebind;
 using liekit::SE2d;
 using liekit::SE3d;
 using liekit::SO3d;
+using liekit::optim::add_autodiff_residual;
 using liekit::optim::Problem;
-using liekit::optim::Rebind;
 
 // r = log(Z^-1 a^-1 b), generic in the scalar.
 template <class G>
@@ -54,7 +56,7 @@ TEST(OptimProblem, AutodiffJacobianIsTheRightJacobian) {
   Problem problem;
   auto va = problem.add_variable(a);
   auto vb = problem.add_variable(b);
-  problem.add_autodiff_residual<6>(Between<SE3d>{z}, va, vb);
+  add_autodiff_residual<6>(problem, Between<SE3d>{z}, va, vb);
   EXPECT_EQ(problem.num_residuals(), 6);
   EXPECT_EQ(problem.tangent_dim(), 12);
 
@@ -97,7 +99,7 @@ TEST(OptimProblem, AnalyticMatchesAutodiffAndConstantsHaveNoColumns) {
   {
     Problem p;
     const auto va = p.add_variable(a);
-    p.add_autodiff_residual<3>(Between<SE2d>{z}, va, p.add_variable(b));
+    add_autodiff_residual<3>(p, Between<SE2d>{z}, va, p.add_variable(b));
     ASSERT_TRUE(liekit::optim::evaluate(p, r2, &J2));
   }
   EXPECT_LT((r1 - r2).norm(), 1e-14);
@@ -122,7 +124,7 @@ TEST(OptimProblem, BundlesAndMapsOverRawMemory) {
   Problem problem;
   auto vx = problem.add_variable(x);
   auto vq = problem.add_variable<R3d>(q_storage);
-  problem.add_autodiff_residual<3>(BundlePoint{p}, vx, vq);
+  add_autodiff_residual<3>(problem, BundlePoint{p}, vx, vq);
   EXPECT_EQ(problem.tangent_dim(), 9);
 
   Eigen::VectorXd r;
@@ -147,7 +149,7 @@ TEST(OptimProblem, SolveDenseWritesTheCallersStorage) {
   const SE3d z = SE3d::Random(urbg);
   Problem problem;
   auto va = problem.add_variable(a);
-  problem.add_autodiff_residual<6>(Between<SE3d>{z}, va, problem.add_variable(b));
+  add_autodiff_residual<6>(problem, Between<SE3d>{z}, va, problem.add_variable(b));
   problem.set_constant(va);
   const auto summary = liekit::optim::solve_dense(problem);
   ASSERT_TRUE(summary.converged()) << summary.message;
@@ -204,11 +206,11 @@ TEST(OptimProblem, FactoriesValidate) {
   EXPECT_THROW(problem.add_variable<SO3d>(a.data()), std::invalid_argument);  // another type
   EXPECT_THROW(problem.add_variable<SO3d>(nullptr), std::invalid_argument);
   // the same variable twice in one block
-  EXPECT_THROW(problem.add_autodiff_residual<6>(Between<SE3d>{SE3d()}, va, va),
+  EXPECT_THROW(add_autodiff_residual<6>(problem, Between<SE3d>{SE3d()}, va, va),
                std::invalid_argument);
   // an index that is not a variable of this problem
   EXPECT_THROW(
-      problem.add_autodiff_residual<6>(Between<SE3d>{SE3d()}, va, liekit::optim::Var<SE3d>{7}),
+      add_autodiff_residual<6>(problem, Between<SE3d>{SE3d()}, va, liekit::optim::Var<SE3d>{7}),
       std::invalid_argument);
   auto vc = problem.add_variable(c);
   // a type-erased block whose variable sizes do not match

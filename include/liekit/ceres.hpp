@@ -39,7 +39,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "detail/tangent_jet.hpp"
+#include "ceres/problem_autodiff.hpp"
+#include "ceres/tangent_jet.hpp"
 #include "liekit.hpp"
 
 #if CERES_VERSION_MAJOR == 2 && CERES_VERSION_MINOR < 2
@@ -319,12 +320,12 @@ class AbsolutePoseCost final : public ceres::SizedCostFunction<G_::Dof, G_::RepS
 };
 
 // A ceres::CostFunction of M residuals over blocks of the groups G..., differentiated with Jets
-// in the tangents of its blocks (detail/tangent_jet.hpp): sum Dof derivatives per Jet, where
+// in the tangents of its blocks (ceres/tangent_jet.hpp): sum Dof derivatives per Jet, where
 // ceres::AutoDiffCostFunction over the same blocks carries sum RepSize (four SO3 blocks: 12
 // instead of 36).  The functor takes the blocks as groups:
 //   template <class T> bool operator()(const G1<T>& x1, ..., T* residuals) const;
-// with G<T> the group over T (LieGroup<typename G::Kernel::template Rebind<T>>), the functor
-// optim::Problem::add_autodiff_residual takes.
+// with G<T> the group over T (liekit::Rebind<G, T>), the functor optim::add_autodiff_residual
+// takes.
 //
 // The Jacobian written for block i is J_i MinusJacobian(x_i), J_i the right Jacobian: the exact
 // derivative of r(x_i (+) Minus(y_i, x_i)) at y_i = x_i, which agrees with r on the group, and

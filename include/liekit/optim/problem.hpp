@@ -6,7 +6,7 @@
 //   liekit::optim::Problem problem;
 //   auto a = problem.add_variable(pose_a);            // Var<SE3d>; pose_a is the user's storage
 //   auto b = problem.add_variable(pose_b);
-//   problem.add_autodiff_residual<6>(Between{z}, a, b);
+//   problem.add_analytic_residual<6>(Between{z}, a, b);
 //   problem.set_constant(a);                          // fixes the gauge
 //
 // Variables stay in the caller's storage, as in Ceres: the problem keeps a pointer to the
@@ -15,15 +15,13 @@
 // dr/d(delta) at delta = 0 (reference notes (17.12)); the tangent of a Bundle is the stack of its
 // parts' tangents.
 //
-// Residuals.  Automatic: a functor templated on the scalar,
-//     template <class T> bool operator()(const G1<T>& x1, ..., T* r) const;
-// (G<T> is the same group over T: liekit::optim::Rebind<G, T>), differentiated with ceres::Jet
-// in the tangent: the functor sees x_i (+) delta_i with delta_i a Jet at zero, so the derivative
-// is the right Jacobian with no ambient chain rule.  Analytic: a functor
+// Residuals.  Analytic: a functor
 //     bool operator()(const G1& x1, ..., Eigen::Matrix<double, M, 1>& r,
 //                     Eigen::Matrix<double, M, G1::Dof>* J1, ...) const;
-// whose J_i are null when not wanted (constant variables, cost-only evaluations).  A functor
-// returns false where r cannot be evaluated; a solver then rejects the trial point.
+// whose J_i are null when not wanted (constant variables, cost-only evaluations).  Automatic, by
+// ceres::Jet: liekit::optim::add_autodiff_residual in liekit/ceres/problem_autodiff.hpp (the Ceres
+// layer; Problem itself needs no Ceres).  Any other ResidualFunction through add_residual.  A
+// functor returns false where r cannot be evaluated; a solver then rejects the trial point.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,18 +39,7 @@
 #include "lm_dense.hpp"
 #include "loss.hpp"
 
-#if __has_include(<ceres/jet.h>)
-#include "../detail/tangent_jet.hpp"
-#define LIEKIT_OPTIM_HAS_JET 1
-#else
-#define LIEKIT_OPTIM_HAS_JET 0
-#endif
-
 namespace liekit::optim {
-
-// The group G over another scalar (Jet): Rebind<SE3d, Jet> is SE3<Jet>.
-template <class G, class T>
-using Rebind = LieGroup<typename G::Kernel::template Rebind<T>>;
 
 // A typed handle to a variable of a Problem.
 template <class G>
@@ -157,46 +144,6 @@ class Analytic final : public ResidualFunction {
   F f_;
 };
 
-#if LIEKIT_OPTIM_HAS_JET
-template <int M, class F, class... Gs>
-class AutoDiff final : public ResidualFunction {
-  using Tangent = detail::TangentJet<Gs...>;
-
- public:
-  explicit AutoDiff(F f) : ResidualFunction(M, {Gs::Dof...}), f_(std::move(f)) {}
-
-  bool evaluate(const double* const* x, double* r, double* const* J) const override {
-    if (!any_of(J)) return Tangent::value(f_, x, r);
-    return with_jacobians(x, r, J, std::index_sequence_for<Gs...>());
-  }
-
- private:
-  static bool any_of(double* const* J) {
-    for (std::size_t i = 0; i < sizeof...(Gs); ++i) {
-      if (J[i] != nullptr) return true;
-    }
-    return false;
-  }
-
-  template <std::size_t... I>
-  bool with_jacobians(const double* const* x, double* r, double* const* J,
-                      std::index_sequence<I...>) const {
-    std::array<typename Tangent::Jet, M> rj;
-    if (!Tangent::evaluate(f_, x, rj)) return false;
-    for (int i = 0; i < M; ++i) r[i] = rj[i].a;
-    (write(Tangent::template jacobian<I, Gs::Dof>(rj), J[I]), ...);
-    return true;
-  }
-  template <class B>
-  static void write(const B& block, double* out) {
-    if (out == nullptr) return;
-    Eigen::Map<JacobianBlock<M, B::ColsAtCompileTime>>{out} = block;
-  }
-
-  F f_;
-};
-#endif
-
 }  // namespace problem_detail
 
 class Problem {
@@ -267,16 +214,6 @@ class Problem {
     variable_at(v.index).constant = constant;
   }
 
-  // r = f(x_1, ..., x_j) with Jacobians by ceres::Jet (see the top of the file).
-#if LIEKIT_OPTIM_HAS_JET
-  template <int M, class F, class... Gs>
-  int add_autodiff_residual(F f, Var<Gs>... vars) {
-    problem_detail::check_sizes<M, Gs...>();
-    return add_block(std::make_unique<problem_detail::AutoDiff<M, F, Gs...>>(std::move(f)),
-                     {vars.index...});
-  }
-#endif
-
   // r = f(x_1, ..., x_j) with the Jacobians f computes (see the top of the file).
   template <int M, class F, class... Gs>
   int add_analytic_residual(F f, Var<Gs>... vars) {
@@ -299,21 +236,11 @@ class Problem {
     blocks_[static_cast<std::size_t>(k)].loss = std::move(loss);
   }
 
-  int num_variables() const {
-    return static_cast<int>(variables_.size());
-  }
-  int num_residual_blocks() const {
-    return static_cast<int>(blocks_.size());
-  }
-  const Variable& variable(int i) const {
-    return variables_.at(static_cast<std::size_t>(i));
-  }
-  const Block& block(int k) const {
-    return blocks_.at(static_cast<std::size_t>(k));
-  }
-  int num_residuals() const {
-    return num_residuals_;
-  }
+  int num_variables() const { return static_cast<int>(variables_.size()); }
+  int num_residual_blocks() const { return static_cast<int>(blocks_.size()); }
+  const Variable& variable(int i) const { return variables_.at(static_cast<std::size_t>(i)); }
+  const Block& block(int k) const { return blocks_.at(static_cast<std::size_t>(k)); }
+  int num_residuals() const { return num_residuals_; }
 
   // Sum of the tangent sizes of the variables that are not constant: the solvers' n.
   int tangent_dim() const {

@@ -1,5 +1,6 @@
 // Forward-mode differentiation in the tangent spaces of a residual's blocks, shared by the
-// autodiff residuals of optim::Problem and by liekit::TangentAutoDiffCost (ceres.hpp).
+// autodiff residuals of optim::Problem (ceres/problem_autodiff.hpp) and by
+// liekit::TangentAutoDiffCost (ceres/tangent_autodiff.hpp).
 //
 // The functor sees x_i (+) delta_i with delta_i a Jet at zero in the derivative slots of block i,
 // so the Jets' derivatives are the right Jacobians dr/d(delta_i): Dof slots a block, where Jets
@@ -37,7 +38,7 @@ struct TangentJet {
   static constexpr int N = padded_jet_width((Gs::Dof + ...));
   using Jet = ceres::Jet<double, N>;
   template <class G>
-  using Dual = LieGroup<typename G::Kernel::template Rebind<Jet>>;
+  using Dual = Rebind<G, Jet>;
 
   // Offset of block I in the Jet's derivative vector.
   template <std::size_t I>
