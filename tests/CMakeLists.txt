@@ -142,6 +142,11 @@ if(TARGET liekit::ceres)
   # Attitude filters on BROAD data (skip without ../shared), IMU preintegration factors
   liekit_add_test_if_present(test_attitude LIBRARIES liekit::estimation)
   liekit_add_test_if_present(test_eskf LIBRARIES liekit::estimation)
+  foreach(_broad_test test_attitude test_eskf)  # the BROAD reader and recipes (benchmarks/broad)
+    if(TARGET ${_broad_test})
+      target_include_directories(${_broad_test} PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")
+    endif()
+  endforeach()
   liekit_add_test_if_present(test_preintegration LIBRARIES liekit::estimation liekit::ceres)
   liekit_add_test_if_present(test_nist_solve LIBRARIES liekit::optim liekit::ceres)
   if(TARGET test_nist_solve)
@@ -160,6 +165,19 @@ if(TARGET liekit::ceres)
   endif()
 else()
   message(STATUS "liekit: skipping test_jet and test_ceres (Ceres Solver 2.1 not found)")
+endif()
+
+# --- layers: which headers may include which (docs/architecture.md) ----------------------
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME check_layers
+    COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/check_layers.py"
+            "${PROJECT_SOURCE_DIR}")
+  add_test(NAME check_layers_self_test
+    COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/check_layers.py" --self-test)
+  set_tests_properties(check_layers check_layers_self_test PROPERTIES LABELS layers TIMEOUT 60)
+else()
+  message(STATUS "liekit: skipping check_layers (no Python 3 interpreter)")
 endif()
 
 # --- packaging: install, then build and run a downstream project ------------------
