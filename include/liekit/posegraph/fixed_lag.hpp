@@ -38,12 +38,10 @@
 // errors e_i at mu, and the direction the data pins least, a rotation of the whole window
 // about the first pose, moves each pose by its lever arm (its distance from the first pose).
 // Once lever arm times rotation uncertainty is well above the noise, the second-order terms of
-// that linearization move the window a little along that weak direction at every step
-// (measured on the SE3 helix of the tests rising 0.1 m a pose: the oldest pose moves by 0.09,
-// tangent norm, mostly metres, in its last update at pose 1000, against 0.003 when the helix
-// stays flat).  Each pose then leaves with an error relative to its neighbours that the local
-// frame does not have: for a long run whose factors after the first pose are all relative,
-// PriorFrame::Local is the better choice.
+// that linearization move the window a little along that weak direction at every step (the
+// figures: docs/posegraph.md).  Each pose then leaves with an error relative to its neighbours that
+// the local frame does not have: for a long run whose factors after the first pose are all
+// relative, PriorFrame::Local is the better choice.
 //
 // Gauge.  Pose graphs are invariant to a rigid motion of all poses: something must pin them.
 // Global frame (the default, 18.6): an absolute prior (add_prior) on the first pose carries

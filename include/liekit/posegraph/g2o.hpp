@@ -358,6 +358,287 @@ std::pair<typename G::Jacobian, typename G::Jacobian> information_from_upper(
   return {rebuilt, repaired.cwiseSqrt().asDiagonal() * U.transpose()};
 }
 
+// (line, message) of the warnings of a read; line 0 is about the whole file.
+using Warnings = std::vector<std::pair<int, std::string>>;
+
+// What the lines of a file say, before the ids become pose indices.
+template <class G>
+struct G2oRecords {
+  struct Vertex {
+    int id;
+    G pose;
+    int line;
+  };
+  struct Edge {
+    int id_i, id_j;
+    G measurement;
+    typename G::Jacobian information, sqrt_information;
+    int line;
+  };
+  std::vector<Vertex> vertices;
+  std::vector<Edge> edges;
+  std::vector<std::pair<int, int>> fix_ids;  // (id, line)
+  Warnings warnings;
+};
+
+inline void check_read_options(const G2oReadOptions& options) {
+  if (!(options.quaternion_tolerance >= 0) || !std::isfinite(options.quaternion_tolerance) ||
+      !(options.eigenvalue_floor > 0) || !(options.eigenvalue_floor <= 1)) {
+    throw std::invalid_argument(
+        "read_g2o: need a finite quaternion_tolerance >= 0 and eigenvalue_floor in (0, 1]");
+  }
+}
+
+// Reads the lines of one file, in order, into G2oRecords: everything a line tells by itself and
+// with the lines before it (duplicate vertices, repeated edges) is checked here.
+template <class G>
+class RecordReader {
+  using F = Format<G>;
+  static constexpr std::size_t kPose = F::pose_fields;
+  static constexpr std::size_t kInfo = G::Dof * (G::Dof + 1) / 2;
+
+ public:
+  RecordReader(const std::string& name, const G2oReadOptions& options)
+      : name_(name),
+        options_(options),
+        vertex_names_(vertex_field_names<G>()),
+        edge_names_(edge_field_names<G>()),
+        vertex_layout_(join(vertex_names_, 0, vertex_names_.size())),
+        edge_layout_(join(edge_names_, 0, edge_names_.size())) {}
+
+  void read_line(int line, const std::vector<std::string_view>& tokens) {
+    const std::string_view tag = tokens[0];
+    if (tag == F::vertex_tag) {
+      read_vertex(LineContext{name_, line, tokens, &vertex_names_});
+    } else if (tag == F::edge_tag) {
+      read_edge(LineContext{name_, line, tokens, &edge_names_});
+    } else if (tag == "FIX") {
+      read_fix(LineContext{name_, line, tokens, &fix_names_});
+    } else {
+      skip_unknown(line, tag);
+    }
+  }
+
+  // The records, with the warnings about skipped tags; G2oError for a file without edges.
+  G2oRecords<G> finish() && {
+    for (const auto& [tag, s] : skipped_) {
+      records_.warnings.emplace_back(
+          s.first_line, at(name_, s.first_line) + "skipped " + std::to_string(s.count) +
+                            " line(s) with tag '" + tag + "' (first on this line)");
+    }
+    if (records_.edges.empty()) {
+      throw G2oError(name_ + std::string(kWholeFile) + " expected at least one " +
+                     std::string(F::edge_tag) + " line, got none");
+    }
+    return std::move(records_);
+  }
+
+ private:
+  struct Skipped {
+    int count = 0;
+    int first_line = 0;
+  };
+
+  void read_vertex(const LineContext& ctx) {
+    ctx.expect_fields(2 + kPose, vertex_layout_);
+    const int id = ctx.id(1);
+    for (std::size_t k = 0; k < kPose; ++k) values_[k] = ctx.number(2 + k);
+    if (const auto it = vertex_line_.find(id); it != vertex_line_.end()) {
+      ctx.fail("expected a new vertex id (" + std::to_string(id) + " has a VERTEX on line " +
+                   std::to_string(it->second) + ")",
+               ctx.tokens[1]);
+    }
+    vertex_line_.emplace(id, ctx.line);
+    records_.vertices.push_back({id, F::pose(ctx, values_.data(), 2, options_), ctx.line});
+  }
+
+  void read_edge(const LineContext& ctx) {
+    ctx.expect_fields(3 + kPose + kInfo, edge_layout_);
+    const int id_i = ctx.id(1), id_j = ctx.id(2);
+    if (id_i == id_j) {
+      ctx.fail("expected an edge between two different poses", join(ctx.tokens, 1, 2));
+    }
+    for (std::size_t k = 0; k < kPose + kInfo; ++k) values_[k] = ctx.number(3 + k);
+    const G z = F::pose(ctx, values_.data(), 3, options_);
+    auto [information, sqrt_information] =
+        information_from_upper<G>(ctx, values_.data() + kPose, options_, records_.warnings);
+    warn_if_repeated(ctx, id_i, id_j);
+    records_.edges.push_back({id_i, id_j, z, information, sqrt_information, ctx.line});
+  }
+
+  // Repeated edges are kept as independent measurements, with a warning naming the first one.
+  void warn_if_repeated(const LineContext& ctx, int id_i, int id_j) {
+    const auto [it, inserted] = edge_line_.emplace(pair_key(id_i, id_j), ctx.line);
+    if (inserted) return;
+    records_.warnings.emplace_back(ctx.line, at(name_, ctx.line) + std::string(F::edge_tag) + " " +
+                                                 std::to_string(id_i) + " " + std::to_string(id_j) +
+                                                 " repeats the edge between these poses of line " +
+                                                 std::to_string(it->second) +
+                                                 "; both are kept as independent measurements");
+  }
+
+  void read_fix(const LineContext& ctx) {
+    if (ctx.tokens.size() < 2) ctx.fail("expected at least one id after FIX", ctx.tokens[0]);
+    for (std::size_t k = 1; k < ctx.tokens.size(); ++k) {
+      records_.fix_ids.emplace_back(ctx.id(k), ctx.line);
+    }
+  }
+
+  void skip_unknown(int line, std::string_view tag) {
+    if (!options_.skip_unknown_tags) {
+      const bool other = tag == F::other_vertex_tag || tag == F::other_edge_tag;
+      throw G2oError(at(name_, line) + "expected a " + std::to_string(F::dimension) +
+                     "D g2o tag (" + std::string(F::vertex_tag) + ", " + std::string(F::edge_tag) +
+                     " or FIX), got '" + std::string(tag) + "'" +
+                     (other ? " (a tag of the other dimension)"
+                            : " (unknown; G2oReadOptions::skip_unknown_tags skips it)"));
+    }
+    Skipped& s = skipped_[std::string(tag)];
+    if (s.count++ == 0) s.first_line = line;
+  }
+
+  const std::string& name_;
+  const G2oReadOptions& options_;
+  const std::vector<std::string_view> vertex_names_, edge_names_;
+  const std::vector<std::string_view> fix_names_{"FIX"};
+  const std::string vertex_layout_, edge_layout_;
+  std::array<double, kPose + kInfo> values_{};
+  std::unordered_map<int, int> vertex_line_;          // id -> line of its VERTEX
+  std::unordered_map<std::uint64_t, int> edge_line_;  // unordered id pair -> first line
+  std::map<std::string, Skipped> skipped_;            // tag -> count, first line
+  G2oRecords<G> records_;
+};
+
+template <class G>
+G2oRecords<G> read_records(std::istream& in, const std::string& name,
+                           const G2oReadOptions& options) {
+  RecordReader<G> reader(name, options);
+  std::string text;
+  int line = 0;
+  while (std::getline(in, text)) {
+    ++line;
+    const std::vector<std::string_view> tokens = tokenize(text);
+    if (!tokens.empty()) reader.read_line(line, tokens);
+  }
+  if (in.bad()) throw G2oError(name + ": read error after line " + std::to_string(line));
+  return std::move(reader).finish();
+}
+
+// The pose ids in increasing order: the VERTEX ids (the vertices are sorted by id with them),
+// or the ids of the edges if the file has no VERTEX line.
+template <class G>
+std::vector<int> sort_pose_ids(G2oRecords<G>& records) {
+  std::vector<int> ids;
+  if (!records.vertices.empty()) {
+    std::sort(records.vertices.begin(), records.vertices.end(),
+              [](const auto& a, const auto& b) { return a.id < b.id; });
+    for (const auto& v : records.vertices) ids.push_back(v.id);
+    return ids;
+  }
+  for (const auto& e : records.edges) {
+    ids.push_back(e.id_i);
+    ids.push_back(e.id_j);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+inline std::unordered_map<int, int> index_of_ids(const std::vector<int>& ids) {
+  std::unordered_map<int, int> index_of;
+  index_of.reserve(ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) index_of.emplace(ids[k], static_cast<int>(k));
+  return index_of;
+}
+
+// graph.edges on pose indices; returns which poses an edge reads.  G2oError for an edge to an
+// id without a VERTEX line.
+template <class G>
+std::vector<char> add_edges(const G2oRecords<G>& records,
+                            const std::unordered_map<int, int>& index_of, const std::string& name,
+                            Graph<G>& graph) {
+  std::vector<char> has_edge(index_of.size(), 0);
+  graph.edges.reserve(records.edges.size());
+  for (const auto& e : records.edges) {
+    const auto i = index_of.find(e.id_i), j = index_of.find(e.id_j);
+    if (i == index_of.end() || j == index_of.end()) {
+      const int missing = i == index_of.end() ? e.id_i : e.id_j;
+      throw G2oError(at(name, e.line) + "expected an id with a " +
+                     std::string(Format<G>::vertex_tag) + " line, got '" + std::to_string(missing) +
+                     "'");
+    }
+    has_edge[static_cast<std::size_t>(i->second)] = 1;
+    has_edge[static_cast<std::size_t>(j->second)] = 1;
+    graph.edges.push_back({i->second, j->second, e.measurement, e.sqrt_information, e.information});
+  }
+  return has_edge;
+}
+
+// graph.fixed: the sorted pose indices of the FIX lines, each once.
+template <class G>
+void add_fixed(const G2oRecords<G>& records, const std::unordered_map<int, int>& index_of,
+               const std::string& name, Graph<G>& graph) {
+  for (const auto& [id, fix_line] : records.fix_ids) {
+    const auto it = index_of.find(id);
+    if (it == index_of.end()) {
+      throw G2oError(at(name, fix_line) + "expected the id of a pose after FIX, got '" +
+                     std::to_string(id) + "'");
+    }
+    graph.fixed.push_back(it->second);
+  }
+  std::sort(graph.fixed.begin(), graph.fixed.end());
+  graph.fixed.erase(std::unique(graph.fixed.begin(), graph.fixed.end()), graph.fixed.end());
+}
+
+// graph.initial from the VERTEX lines (a warning for each vertex without an edge), or, without
+// them, along a spanning tree of the measurements (with a warning saying so).
+template <class G>
+void add_initial(G2oRecords<G>& records, const std::vector<char>& has_edge, int num_poses,
+                 const std::string& name, Graph<G>& graph) {
+  constexpr std::string_view tag = Format<G>::vertex_tag;
+  if (!records.vertices.empty()) {
+    graph.initial.reserve(records.vertices.size());
+    for (std::size_t k = 0; k < records.vertices.size(); ++k) {
+      const auto& v = records.vertices[k];
+      graph.initial.push_back(v.pose);
+      if (has_edge[k]) continue;
+      records.warnings.emplace_back(v.line, at(name, v.line) + std::string(tag) + " " +
+                                                std::to_string(v.id) +
+                                                " has no edge: its pose is unconstrained");
+    }
+    return;
+  }
+  int components = 0;
+  graph.initial = spanning_tree_initial<G>(num_poses, graph.edges, &components);
+  const std::string whole = name + std::string(kWholeFile);
+  records.warnings.emplace_back(0, whole + " no " + std::string(tag) +
+                                       " lines: the poses are the " + std::to_string(num_poses) +
+                                       " ids of the edges, initialised along a spanning tree of "
+                                       "the measurements from the lowest id");
+  if (components > 1) {
+    records.warnings.emplace_back(0, whole + " the graph has " + std::to_string(components) +
+                                         " connected components; each is initialised from the "
+                                         "identity at its lowest id");
+  }
+}
+
+inline bool is_identity_map(const std::vector<int>& ids) {
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    if (ids[k] != static_cast<int>(k)) return false;
+  }
+  return true;
+}
+
+// The messages in line order (whole-file ones first), lines of equal number as they came.
+inline std::vector<std::string> in_line_order(Warnings warnings) {
+  std::stable_sort(warnings.begin(), warnings.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> out;
+  out.reserve(warnings.size());
+  for (auto& w : warnings) out.push_back(std::move(w.second));
+  return out;
+}
+
 }  // namespace detail
 
 // The dimension (2 or 3) of a g2o file, from its first VERTEX_/EDGE_ tag of SE2 or SE3:QUAT;
@@ -409,196 +690,18 @@ G2oFile<G> read_g2o(std::istream& in, const std::string& name, const G2oReadOpti
   static_assert(std::same_as<G, SE2d> || std::same_as<G, SE3d>,
                 "read_g2o reads SE2d (VERTEX_SE2, EDGE_SE2) or SE3d (VERTEX_SE3:QUAT, "
                 "EDGE_SE3:QUAT) pose graphs");
-  using F = detail::Format<G>;
-  using detail::at;
-  using Jacobian = typename G::Jacobian;
-  constexpr std::size_t kPose = F::pose_fields;
-  constexpr std::size_t kInfo = G::Dof * (G::Dof + 1) / 2;
-
-  if (!(options.quaternion_tolerance >= 0) || !std::isfinite(options.quaternion_tolerance) ||
-      !(options.eigenvalue_floor > 0) || !(options.eigenvalue_floor <= 1)) {
-    throw std::invalid_argument(
-        "read_g2o: need a finite quaternion_tolerance >= 0 and eigenvalue_floor in (0, 1]");
-  }
-
-  struct VertexRecord {
-    int id;
-    G pose;
-    int line;
-  };
-  struct EdgeRecord {
-    int id_i, id_j;
-    G measurement;
-    Jacobian information, sqrt_information;
-    int line;
-  };
-  struct Skipped {
-    int count = 0;
-    int first_line = 0;
-  };
-  std::vector<VertexRecord> vertices;
-  std::vector<EdgeRecord> edges;
-  std::vector<std::pair<int, int>> fix_ids;          // (id, line)
-  std::unordered_map<int, int> vertex_line;          // id -> line of its VERTEX
-  std::unordered_map<std::uint64_t, int> edge_line;  // unordered id pair -> first line
-  std::map<std::string, Skipped> skipped;
-  std::vector<std::pair<int, std::string>> warnings;  // (line, message); line 0: whole file
-
-  const std::vector<std::string_view> vertex_names = detail::vertex_field_names<G>();
-  const std::vector<std::string_view> edge_names = detail::edge_field_names<G>();
-  const std::string vertex_layout = detail::join(vertex_names, 0, vertex_names.size());
-  const std::string edge_layout = detail::join(edge_names, 0, edge_names.size());
-
-  std::string text;
-  int line = 0;
-  std::array<double, kPose + kInfo> values{};
-  while (std::getline(in, text)) {
-    ++line;
-    const std::vector<std::string_view> tokens = detail::tokenize(text);
-    if (tokens.empty()) continue;
-    const std::string_view tag = tokens[0];
-    if (tag == F::vertex_tag) {
-      const detail::LineContext ctx{name, line, tokens, &vertex_names};
-      ctx.expect_fields(2 + kPose, vertex_layout);
-      const int id = ctx.id(1);
-      for (std::size_t k = 0; k < kPose; ++k) values[k] = ctx.number(2 + k);
-      if (const auto it = vertex_line.find(id); it != vertex_line.end()) {
-        ctx.fail("expected a new vertex id (" + std::to_string(id) + " has a VERTEX on line " +
-                     std::to_string(it->second) + ")",
-                 tokens[1]);
-      }
-      vertex_line.emplace(id, line);
-      vertices.push_back({id, F::pose(ctx, values.data(), 2, options), line});
-    } else if (tag == F::edge_tag) {
-      const detail::LineContext ctx{name, line, tokens, &edge_names};
-      ctx.expect_fields(3 + kPose + kInfo, edge_layout);
-      const int id_i = ctx.id(1), id_j = ctx.id(2);
-      if (id_i == id_j) {
-        ctx.fail("expected an edge between two different poses", detail::join(tokens, 1, 2));
-      }
-      for (std::size_t k = 0; k < kPose + kInfo; ++k) values[k] = ctx.number(3 + k);
-      const G z = F::pose(ctx, values.data(), 3, options);
-      auto [information, sqrt_information] =
-          detail::information_from_upper<G>(ctx, values.data() + kPose, options, warnings);
-      const auto [it, inserted] = edge_line.emplace(detail::pair_key(id_i, id_j), line);
-      if (!inserted) {
-        warnings.emplace_back(
-            line, at(name, line) + std::string(tag) + " " + std::to_string(id_i) + " " +
-                      std::to_string(id_j) + " repeats the edge between these poses of line " +
-                      std::to_string(it->second) + "; both are kept as independent measurements");
-      }
-      edges.push_back({id_i, id_j, z, information, sqrt_information, line});
-    } else if (tag == "FIX") {
-      const std::vector<std::string_view> fix_names{"FIX"};
-      const detail::LineContext ctx{name, line, tokens, &fix_names};
-      if (tokens.size() < 2) ctx.fail("expected at least one id after FIX", tokens[0]);
-      for (std::size_t k = 1; k < tokens.size(); ++k) fix_ids.emplace_back(ctx.id(k), line);
-    } else {
-      if (!options.skip_unknown_tags) {
-        const bool other = tag == F::other_vertex_tag || tag == F::other_edge_tag;
-        throw G2oError(at(name, line) + "expected a " + std::to_string(F::dimension) +
-                       "D g2o tag (" + std::string(F::vertex_tag) + ", " +
-                       std::string(F::edge_tag) + " or FIX), got '" + std::string(tag) + "'" +
-                       (other ? " (a tag of the other dimension)"
-                              : " (unknown; G2oReadOptions::skip_unknown_tags skips it)"));
-      }
-      Skipped& s = skipped[std::string(tag)];
-      if (s.count++ == 0) s.first_line = line;
-    }
-  }
-  if (in.bad()) throw G2oError(name + ": read error after line " + std::to_string(line));
-
-  for (const auto& [tag, s] : skipped) {
-    warnings.emplace_back(s.first_line, at(name, s.first_line) + "skipped " +
-                                            std::to_string(s.count) + " line(s) with tag '" + tag +
-                                            "' (first on this line)");
-  }
-  if (edges.empty()) {
-    throw G2oError(name + std::string(detail::kWholeFile) + " expected at least one " +
-                   std::string(F::edge_tag) + " line, got none");
-  }
-
-  // Pose ids in increasing order: the VERTEX ids, or the ids of the edges if there are none.
-  std::vector<int> ids;
-  if (!vertices.empty()) {
-    std::sort(vertices.begin(), vertices.end(),
-              [](const VertexRecord& a, const VertexRecord& b) { return a.id < b.id; });
-    for (const VertexRecord& v : vertices) ids.push_back(v.id);
-  } else {
-    for (const EdgeRecord& e : edges) {
-      ids.push_back(e.id_i);
-      ids.push_back(e.id_j);
-    }
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  }
-  std::unordered_map<int, int> index_of;
-  index_of.reserve(ids.size());
-  for (std::size_t k = 0; k < ids.size(); ++k) index_of.emplace(ids[k], static_cast<int>(k));
+  detail::check_read_options(options);
+  detail::G2oRecords<G> records = detail::read_records<G>(in, name, options);
+  std::vector<int> ids = detail::sort_pose_ids(records);
+  const std::unordered_map<int, int> index_of = detail::index_of_ids(ids);
 
   G2oFile<G> result;
   Graph<G>& graph = result.graph;
-  graph.edges.reserve(edges.size());
-  std::vector<char> has_edge(ids.size(), 0);
-  for (const EdgeRecord& e : edges) {
-    const auto i = index_of.find(e.id_i), j = index_of.find(e.id_j);
-    if (i == index_of.end() || j == index_of.end()) {
-      const int missing = i == index_of.end() ? e.id_i : e.id_j;
-      throw G2oError(at(name, e.line) + "expected an id with a " + std::string(F::vertex_tag) +
-                     " line, got '" + std::to_string(missing) + "'");
-    }
-    has_edge[static_cast<std::size_t>(i->second)] = 1;
-    has_edge[static_cast<std::size_t>(j->second)] = 1;
-    graph.edges.push_back({i->second, j->second, e.measurement, e.sqrt_information, e.information});
-  }
-  for (const auto& [id, fix_line] : fix_ids) {
-    const auto it = index_of.find(id);
-    if (it == index_of.end()) {
-      throw G2oError(at(name, fix_line) + "expected the id of a pose after FIX, got '" +
-                     std::to_string(id) + "'");
-    }
-    graph.fixed.push_back(it->second);
-  }
-  std::sort(graph.fixed.begin(), graph.fixed.end());
-  graph.fixed.erase(std::unique(graph.fixed.begin(), graph.fixed.end()), graph.fixed.end());
-
-  if (!vertices.empty()) {
-    graph.initial.reserve(vertices.size());
-    for (std::size_t k = 0; k < vertices.size(); ++k) {
-      graph.initial.push_back(vertices[k].pose);
-      if (!has_edge[k]) {
-        warnings.emplace_back(vertices[k].line, at(name, vertices[k].line) +
-                                                    std::string(F::vertex_tag) + " " +
-                                                    std::to_string(vertices[k].id) +
-                                                    " has no edge: its pose is unconstrained");
-      }
-    }
-  } else {
-    int components = 0;
-    graph.initial =
-        spanning_tree_initial<G>(static_cast<int>(ids.size()), graph.edges, &components);
-    warnings.emplace_back(0, name + std::string(detail::kWholeFile) + " no " +
-                                 std::string(F::vertex_tag) + " lines: the poses are the " +
-                                 std::to_string(ids.size()) +
-                                 " ids of the edges, initialised along a spanning tree of the "
-                                 "measurements from the lowest id");
-    if (components > 1) {
-      warnings.emplace_back(0, name + std::string(detail::kWholeFile) + " the graph has " +
-                                   std::to_string(components) +
-                                   " connected components; each is initialised from the "
-                                   "identity at its lowest id");
-    }
-  }
-  bool contiguous = true;
-  for (std::size_t k = 0; k < ids.size() && contiguous; ++k) {
-    contiguous = ids[k] == static_cast<int>(k);
-  }
-  if (!contiguous) graph.ids = std::move(ids);
-
-  std::stable_sort(warnings.begin(), warnings.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
-  result.warnings.reserve(warnings.size());
-  for (auto& w : warnings) result.warnings.push_back(std::move(w.second));
+  const std::vector<char> has_edge = detail::add_edges(records, index_of, name, graph);
+  detail::add_fixed(records, index_of, name, graph);
+  detail::add_initial(records, has_edge, static_cast<int>(ids.size()), name, graph);
+  if (!detail::is_identity_map(ids)) graph.ids = std::move(ids);
+  result.warnings = detail::in_line_order(std::move(records.warnings));
   return result;
 }
 
@@ -613,14 +716,12 @@ G2oFile<G> read_g2o(const std::string& path, const G2oReadOptions& options = {})
   return read_g2o<G>(in, path, options);
 }
 
-// Writes graph with the given poses (one per pose of the graph, e.g. an optimised solution).
-// std::invalid_argument for inconsistent input (checked before anything is written),
-// std::runtime_error if the stream fails.
+namespace detail {
+
+// std::invalid_argument unless poses has one finite pose per pose of graph, and the graph's ids,
+// edges and fixed poses are consistent with it.
 template <class G>
-void write_g2o(std::ostream& out, const Graph<G>& graph, const std::vector<G>& poses) {
-  static_assert(std::same_as<G, SE2d> || std::same_as<G, SE3d>,
-                "write_g2o writes SE2d or SE3d pose graphs");
-  using F = detail::Format<G>;
+void check_writable(const Graph<G>& graph, const std::vector<G>& poses) {
   const int n = graph.num_poses();
   const auto fail = [](const std::string& what) {
     throw std::invalid_argument("write_g2o: " + what);
@@ -650,11 +751,16 @@ void write_g2o(std::ostream& out, const Graph<G>& graph, const std::vector<G>& p
   for (const int f : graph.fixed) {
     if (f < 0 || f >= n) fail("a fixed pose index is out of range");
   }
+}
 
+// The file's text: vertices, edges, then one FIX line, in the C locale with max_digits10.
+template <class G>
+std::string g2o_text(const Graph<G>& graph, const std::vector<G>& poses) {
+  using F = Format<G>;
   std::ostringstream s;
   s.imbue(std::locale::classic());
   s << std::setprecision(std::numeric_limits<double>::max_digits10);
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < graph.num_poses(); ++k) {
     s << F::vertex_tag << ' ' << graph.id(k) << ' ';
     F::write(s, poses[static_cast<std::size_t>(k)]);
     s << '\n';
@@ -671,7 +777,20 @@ void write_g2o(std::ostream& out, const Graph<G>& graph, const std::vector<G>& p
     for (const int f : graph.fixed) s << ' ' << graph.id(f);
     s << '\n';
   }
-  const std::string text = std::move(s).str();
+  return std::move(s).str();
+}
+
+}  // namespace detail
+
+// Writes graph with the given poses (one per pose of the graph, e.g. an optimised solution).
+// std::invalid_argument for inconsistent input (checked before anything is written),
+// std::runtime_error if the stream fails.
+template <class G>
+void write_g2o(std::ostream& out, const Graph<G>& graph, const std::vector<G>& poses) {
+  static_assert(std::same_as<G, SE2d> || std::same_as<G, SE3d>,
+                "write_g2o writes SE2d or SE3d pose graphs");
+  detail::check_writable(graph, poses);
+  const std::string text = detail::g2o_text(graph, poses);
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
   out.flush();
   if (!out) throw std::runtime_error("write_g2o: the output stream failed");

@@ -413,107 +413,136 @@ void validate(const GeneratorOptions& o) {
   }
 }
 
+// The noise of one kind of measurement: sigma per tangent coordinate, translation then rotation.
+template <class G>
+struct NoiseModel {
+  typename G::Tangent sigma;
+  typename G::Jacobian sqrt_information, information;
+};
+
+template <class G>
+NoiseModel<G> noise_model(double translation_sigma, double rotation_sigma) {
+  using S = typename G::Scalar;
+  constexpr int kTrans = G::PointDim, kRot = G::Dof - G::PointDim;
+  NoiseModel<G> m;
+  m.sigma.template head<kTrans>().setConstant(S(translation_sigma));
+  m.sigma.template tail<kRot>().setConstant(S(rotation_sigma));
+  m.sqrt_information = m.sigma.cwiseInverse().asDiagonal();
+  m.information = m.sqrt_information.transpose() * m.sqrt_information;
+  return m;
+}
+
+template <class G>
+Layout layout_of(const GeneratorOptions& options, std::mt19937_64& structure) {
+  if (options.shape == Shape::Sphere) return sphere_layout(options, structure);
+  if (options.shape == Shape::Torus) return torus_layout(options, structure);
+  const bool planar = G::PointDim == 2 || options.shape == Shape::Manhattan;
+  return grid_layout(options, planar, structure);
+}
+
+// The odometry edges (k - 1, k), then the closures, each Z = (X_i^-1 X_j) exp(n) with n drawn
+// from noise (drawn even when add_noise is false).
+template <class G>
+void add_measurements(Graph<G>& graph, const Layout& layout, const GeneratorOptions& options,
+                      std::mt19937_64& noise) {
+  using S = typename G::Scalar;
+  const NoiseModel<G> odometry =
+      noise_model<G>(options.odometry_translation_sigma, options.odometry_rotation_sigma);
+  const NoiseModel<G> loop =
+      noise_model<G>(options.loop_translation_sigma, options.loop_rotation_sigma);
+  std::normal_distribution<double> normal;
+  const auto add_edge = [&](int i, int j, const NoiseModel<G>& m) {
+    const G truth =
+        graph.truth[static_cast<std::size_t>(i)].between(graph.truth[static_cast<std::size_t>(j)]);
+    typename G::Tangent n;
+    for (int k = 0; k < G::Dof; ++k) n(k) = m.sigma(k) * S(normal(noise));
+    const G z = options.add_noise ? truth.rplus(n) : truth;
+    graph.edges.push_back({i, j, z, m.sqrt_information, m.information});
+  };
+  const int num_poses = options.num_poses;
+  graph.edges.reserve(static_cast<std::size_t>(num_poses - 1) + layout.closures.size());
+  for (int k = 1; k < num_poses; ++k) add_edge(k - 1, k, odometry);
+  for (const auto& [i, j] : layout.closures) add_edge(i, j, loop);
+}
+
+// initial: truth[0], then the odometry edges 0 .. n - 2 chained.
+template <class G>
+void chain_odometry(Graph<G>& graph) {
+  const std::size_t n = graph.truth.size();
+  graph.initial.reserve(n);
+  graph.initial.push_back(graph.truth.front());
+  for (std::size_t k = 1; k < n; ++k) {
+    graph.initial.push_back(graph.initial.back() * graph.edges[k - 1].measurement);
+  }
+}
+
+// count of the indices 0 .. size - 1, a uniform sample (partial Fisher-Yates), increasing.
+inline std::vector<int> uniform_sample(int size, int count, std::mt19937_64& urbg) {
+  std::vector<int> order(static_cast<std::size_t>(size));
+  for (int k = 0; k < size; ++k) order[static_cast<std::size_t>(k)] = k;
+  for (int k = 0; k < count; ++k) {
+    std::uniform_int_distribution<int> draw(k, size - 1);
+    std::swap(order[static_cast<std::size_t>(k)], order[static_cast<std::size_t>(draw(urbg))]);
+  }
+  std::vector<int> sample(order.begin(), order.begin() + count);
+  std::sort(sample.begin(), sample.end());
+  return sample;
+}
+
+// A random element far from the truth of edge in its whitened metric: redrawn until the error
+// reaches 10 sqrt(Dof), at most 1000 draws, the farthest kept.
+template <class G>
+G outlier_measurement(const Edge<G>& edge, const std::vector<G>& truth, double extent,
+                      std::mt19937_64& urbg) {
+  using S = typename G::Scalar;
+  const G truth_inverse =
+      truth[static_cast<std::size_t>(edge.j)].inverse() * truth[static_cast<std::size_t>(edge.i)];
+  const double far = 10.0 * std::sqrt(static_cast<double>(G::Dof));
+  G best = edge.measurement;
+  double best_error = -1.0;
+  for (int attempt = 0; attempt < 1000 && best_error < far; ++attempt) {
+    G z = G::Random(urbg);
+    z.translation() *= S(extent);
+    const double error =
+        static_cast<double>((edge.sqrt_information * (truth_inverse * z).log()).norm());
+    if (error > best_error) {
+      best = z;
+      best_error = error;
+    }
+  }
+  return best;
+}
+
 }  // namespace detail
 
 // The graph of options.shape (see the top of the file).  G is SE2 or SE3 over float or double.
 template <LieGroupType G>
 GeneratedGraph<G> make_graph(const GeneratorOptions& options) {
   using S = typename G::Scalar;
-  using Tangent = typename G::Tangent;
-  using Jacobian = typename G::Jacobian;
-  constexpr int kTrans = G::PointDim, kRot = G::Dof - G::PointDim;
   static_assert(std::is_same_v<typename G::Kernel, SE2Kernel<S>> ||
                     std::is_same_v<typename G::Kernel, SE3Kernel<S>>,
                 "make_graph generates SE2 and SE3 graphs");
   detail::validate<G>(options);
-
   std::mt19937_64 structure(detail::stream_seed(options.seed, 0));
   std::mt19937_64 noise(detail::stream_seed(options.seed, 1));
 
-  detail::Layout layout;
-  if (options.shape == Shape::Sphere) {
-    layout = detail::sphere_layout(options, structure);
-  } else if (options.shape == Shape::Torus) {
-    layout = detail::torus_layout(options, structure);
-  } else {
-    const bool planar = kTrans == 2 || options.shape == Shape::Manhattan;
-    layout = detail::grid_layout(options, planar, structure);
-  }
-
+  const detail::Layout layout = detail::layout_of<G>(options, structure);
   GeneratedGraph<G> result;
   Graph<G>& graph = result.graph;
   graph.truth.reserve(layout.frames.size());
   for (const auto& f : layout.frames) graph.truth.push_back(detail::to_group<G>(f));
+  detail::add_measurements(graph, layout, options, noise);
+  result.num_odometry = options.num_poses - 1;
+  detail::chain_odometry(graph);
 
-  struct Model {
-    Tangent sigma;
-    Jacobian sqrt_information, information;
-  };
-  const auto model = [](double translation_sigma, double rotation_sigma) {
-    Model m;
-    m.sigma.template head<kTrans>().setConstant(S(translation_sigma));
-    m.sigma.template tail<kRot>().setConstant(S(rotation_sigma));
-    m.sqrt_information = m.sigma.cwiseInverse().asDiagonal();
-    m.information = m.sqrt_information.transpose() * m.sqrt_information;
-    return m;
-  };
-  const Model odometry = model(options.odometry_translation_sigma, options.odometry_rotation_sigma);
-  const Model loop = model(options.loop_translation_sigma, options.loop_rotation_sigma);
-
-  std::normal_distribution<double> normal;
-  const auto add_edge = [&](int i, int j, const Model& m) {
-    const G truth =
-        graph.truth[static_cast<std::size_t>(i)].between(graph.truth[static_cast<std::size_t>(j)]);
-    Tangent n;
-    for (int k = 0; k < G::Dof; ++k) n(k) = m.sigma(k) * S(normal(noise));
-    const G z = options.add_noise ? truth.rplus(n) : truth;
-    graph.edges.push_back({i, j, z, m.sqrt_information, m.information});
-  };
-  const int n = options.num_poses;
-  graph.edges.reserve(static_cast<std::size_t>(n - 1) + layout.closures.size());
-  for (int k = 1; k < n; ++k) add_edge(k - 1, k, odometry);
-  for (const auto& [i, j] : layout.closures) add_edge(i, j, loop);
-  result.num_odometry = n - 1;
-
-  graph.initial.reserve(static_cast<std::size_t>(n));
-  graph.initial.push_back(graph.truth.front());
-  for (int k = 1; k < n; ++k) {
-    graph.initial.push_back(graph.initial.back() *
-                            graph.edges[static_cast<std::size_t>(k - 1)].measurement);
-  }
-
-  // Outliers: a uniform sample of the closures (partial Fisher-Yates), each a random element
-  // far from the truth in the whitened metric of the closure.
   const int num_closures = static_cast<int>(layout.closures.size());
   const int num_outliers =
       static_cast<int>(std::lround(options.outlier_fraction * static_cast<double>(num_closures)));
-  std::vector<int> order(static_cast<std::size_t>(num_closures));
-  for (int k = 0; k < num_closures; ++k) order[static_cast<std::size_t>(k)] = k;
-  for (int k = 0; k < num_outliers; ++k) {
-    std::uniform_int_distribution<int> draw(k, num_closures - 1);
-    std::swap(order[static_cast<std::size_t>(k)], order[static_cast<std::size_t>(draw(structure))]);
-  }
-  result.outliers.assign(order.begin(), order.begin() + num_outliers);
-  std::sort(result.outliers.begin(), result.outliers.end());
-  const double far = 10.0 * std::sqrt(static_cast<double>(G::Dof));
+  result.outliers = detail::uniform_sample(num_closures, num_outliers, structure);
   for (int& e : result.outliers) {
     e += result.num_odometry;
     Edge<G>& edge = graph.edges[static_cast<std::size_t>(e)];
-    const G truth_inverse = graph.truth[static_cast<std::size_t>(edge.j)].inverse() *
-                            graph.truth[static_cast<std::size_t>(edge.i)];
-    G best = edge.measurement;
-    double best_error = -1.0;
-    for (int attempt = 0; attempt < 1000 && best_error < far; ++attempt) {
-      G z = G::Random(structure);
-      z.translation() *= S(layout.extent);
-      const double error =
-          static_cast<double>((edge.sqrt_information * (truth_inverse * z).log()).norm());
-      if (error > best_error) {
-        best = z;
-        best_error = error;
-      }
-    }
-    edge.measurement = best;
+    edge.measurement = detail::outlier_measurement(edge, graph.truth, layout.extent, structure);
   }
   return result;
 }
