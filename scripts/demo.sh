@@ -8,7 +8,6 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 
 "$root/scripts/install-deps.sh"
 cmake --preset default
-cmake --build --preset default -j "$jobs"
 
 # The demo: each entry is a program under build/default/examples/, run in this
 # order. Add new examples here as they land (and to examples/CMakeLists.txt).
@@ -23,8 +22,29 @@ examples=(
   control_unicycle
   # more examples go here, one per line
 )
+# The command-line tools the demo runs after the examples (built when Google Benchmark and
+# Ceres are found).
+tools=(posegraph broad_eval)
 
-for name in "${examples[@]}"; do
+# Builds only what the demo runs (not the test suite): the first example alone, so that its
+# output comes early, then the others while nothing else is waiting.
+build() {
+  cmake --build --preset default -j "$jobs" --target "$@"
+}
+available_tools=()
+for tool in "${tools[@]}"; do
+  if ninja -C build/default -t query "$tool" >/dev/null 2>&1; then
+    available_tools+=("$tool")
+  fi
+done
+
+for i in "${!examples[@]}"; do
+  name="${examples[$i]}"
+  if [[ $i -eq 0 ]]; then
+    build "$name"
+  elif [[ $i -eq 1 ]]; then
+    build "${examples[@]:1}" "${available_tools[@]}"
+  fi
   exe="build/default/examples/$name"
   if [[ ! -x "$exe" ]]; then
     echo "demo: $exe was not built" >&2

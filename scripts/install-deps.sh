@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian/Ubuntu packages liekit's build, tests, demo and tools use.
+# Installs the Debian 12 packages liekit's build, tests, demo and tools use.
 # Fast when everything is present: apt-get runs only if a package is missing.
 set -euo pipefail
 

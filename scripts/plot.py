@@ -8,6 +8,7 @@ python3-matplotlib).  One function per picture; each names the example it comes 
 """
 import argparse
 import csv
+import datetime
 import pathlib
 import subprocess
 import sys
@@ -255,6 +256,47 @@ def control_unicycle(data, png):
     plt.close(fig)
 
 
+def layers(png, stamp):
+    """The include layers of include/liekit, from the rules scripts/check_layers.py enforces:
+    an arrow from A to B means A may include B (the reduction of the rules: what B may include,
+    A may too)."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+    import check_layers  # noqa: E402
+
+    allowed = check_layers.ALLOWED
+    edges = {(a, b) for a, targets in allowed.items() for b in targets if a != b}
+    reduced = {(a, b) for a, b in edges
+               if not any((a, c) in edges and (c, b) in edges for c in allowed if c not in (a, b))}
+    place = {"detail": (2.0, 0), "core": (2.0, 1), "optim": (1.2, 2), "ceres": (3.2, 2.6),
+             "spline": (1.2, 3), "posegraph": (0.0, 4), "estimation": (1.2, 4.3),
+             "control": (2.4, 4)}
+    external = {"core": "Eigen 3.4", "optim": "CHOLMOD (optional)", "ceres": "Ceres 2.1"}
+    fig, ax = plt.subplots(figsize=(8, 6.2))
+    for a, b in sorted(reduced):
+        (xa, ya), (xb, yb) = place[a], place[b]
+        ax.annotate("", xy=(xb, yb + 0.22), xytext=(xa, ya - 0.22),
+                    arrowprops={"arrowstyle": "->", "color": "0.35", "lw": 1.3})
+    for name, (x, y) in place.items():
+        folder = "include/liekit/*.hpp" if name == "core" else f"{name}/"
+        ax.text(x, y, f"{name}\n{folder}", ha="center", va="center", fontsize=9,
+                bbox={"boxstyle": "round,pad=0.4", "fc": "#dde8f5" if name in ("core", "detail")
+                      else "#f5ecd9", "ec": "0.3"})
+        if name in external:
+            ax.text(x + 0.75, y, external[name], ha="left", va="center", fontsize=8, color="0.3")
+    ax.text(1.6, 5.2, "tests/  benchmarks/  examples/  (may include any layer; "
+            "no header includes them)", ha="center", fontsize=8.5, color="0.25")
+    ax.set_xlim(-0.8, 4.6)
+    ax.set_ylim(-0.6, 5.5)
+    ax.axis("off")
+    ax.set_title("liekit's include layers: an arrow A -> B means A may include B")
+    fig.text(0.01, 0.01, stamp, fontsize=7, color="0.4")
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
+# Pictures that need no example: (name for --only, plot function taking (png, stamp), png name).
+DIAGRAMS = [("layers", layers, "layers.png")]
+
 PICTURES = [
     # (example executable, csv name, plot function, png name)
     ("ceres_pose_graph", "ceres_pose_graph.csv", pose_graph, "ceres_pose_graph.png"),
@@ -280,6 +322,15 @@ def main():
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     repo = pathlib.Path(__file__).resolve().parent.parent
+    commit = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip() or "unknown"
+    stamp = (f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d}, commit {commit}, "
+             "python3 scripts/plot.py")
+    for name, draw, png in DIAGRAMS:
+        if args.only and name not in args.only:
+            continue
+        draw(out / png, stamp)
+        print(f"wrote {out / png}")
     for exe, csv_name, plot, png, *extra in PICTURES:
         inputs = [repo / arg for arg in (extra[0] if extra else [])]
         if any(not path.exists() for path in inputs):

@@ -106,7 +106,7 @@ void print(const char* group, const char* scalar, const Report& r) {
 
 template <class G>
 void run_accuracy(const char* name) {
-  using Gf = liekit::LieGroup<typename G::Kernel::template Rebind<float>>;
+  using Gf = liekit::Rebind<G, float>;
   Report rd, rf;
   auto urbg = make_rng(41);
   const auto angles = accuracy_angles();
@@ -134,23 +134,12 @@ void run_accuracy(const char* name) {
   }
 }
 
-TEST(Accuracy, SO3) {
-  run_accuracy<liekit::SO3d>("SO3");
-}
-TEST(Accuracy, S3) {
-  run_accuracy<liekit::S3d>("S3");
-}
-TEST(Accuracy, SE3) {
-  run_accuracy<liekit::SE3d>("SE3");
-}
-TEST(Accuracy, SE2) {
-  run_accuracy<liekit::SE2d>("SE2");
-}
-TEST(Accuracy, SO2) {
-  run_accuracy<liekit::SO2d>("SO2");
-}
-TEST(Accuracy, U1) {
-  run_accuracy<liekit::U1d>("U1");
+template <class G>
+class GroupAccuracy : public ::testing::Test {};
+TYPED_TEST_SUITE(GroupAccuracy, AccuracyGroups, GroupNames);
+
+TYPED_TEST(GroupAccuracy, MatchesTheLongDoubleSeries) {
+  run_accuracy<TypeParam>(liekit::group_name<TypeParam>().c_str());
 }
 
 // The long-double references themselves: the series agree with closed forms they are not

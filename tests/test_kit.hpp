@@ -48,120 +48,90 @@ template <class... A, class... B, class... Rest>
 struct Concat<std::tuple<A...>, std::tuple<B...>, Rest...>
     : Concat<std::tuple<A..., B...>, Rest...> {};
 
-// Every group over double and float (Rn in two sizes, two mixed bundles).  The sanitizer build
-// (LIEKIT_TEST_LITE) keeps every group in double and one float group: it looks for memory and
-// undefined-behaviour errors, which do not depend on the scalar, and the float instantiations
-// were a third of its compile time; the Release build runs the full list.
+// The one list of the tests' groups, over double: adding a group is one line here.  Every
+// typed suite takes its groups from these lists.
+using DoubleGroupsTuple =
+    std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d, liekit::SO2d, liekit::U1d,
+               liekit::R3d, liekit::Bundle<liekit::SE3d, liekit::R3d>,
+               liekit::Bundle<liekit::S3d, liekit::SO2d, liekit::R2d>>;
+
+// The same groups over another scalar.
+template <class Tuple, class T>
+struct RebindAll;
+template <class... G, class T>
+struct RebindAll<std::tuple<G...>, T> {
+  using type = std::tuple<liekit::Rebind<G, T>...>;
+};
+using FloatGroupsTuple = RebindAll<DoubleGroupsTuple, float>::type;
+
+// Release: every group over double and float.  The sanitizer build (LIEKIT_TEST_LITE) keeps
+// every group in double and one in float: it looks for memory and undefined-behaviour errors,
+// which do not depend on the scalar, and the float instantiations were a third of its compile
+// time.
 #ifndef LIEKIT_TEST_LITE
-using AllGroups =
-    ::testing::Types<liekit::SO3d, liekit::SO3f, liekit::S3d, liekit::S3f, liekit::SE3d,
-                     liekit::SE3f, liekit::SE2d, liekit::SE2f, liekit::SO2d, liekit::SO2f,
-                     liekit::U1d, liekit::U1f, liekit::R3d, liekit::R1f,
-                     liekit::Bundle<liekit::SE3d, liekit::R3d>,
-                     liekit::Bundle<liekit::S3f, liekit::SO2f, liekit::R2f>>;
+using AllGroupsTuple = Concat<DoubleGroupsTuple, FloatGroupsTuple>::tuple;
 #else
-using AllGroups = ::testing::Types<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE3f,
-                                   liekit::SE2d, liekit::SO2d, liekit::U1d, liekit::R3d,
-                                   liekit::Bundle<liekit::SE3d, liekit::R3d>>;
+using AllGroupsTuple = Concat<DoubleGroupsTuple, std::tuple<liekit::SE3f>>::tuple;
+#endif
+using AllGroups = Concat<AllGroupsTuple>::type;
+
+// Suites that need double (Jets, Ceres, splines) run every group over double; the sanitizer
+// build keeps one group of each shape (rotation matrix, rigid motion, planar, product), since
+// its suites look for memory errors, not for group-specific values.
+#ifndef LIEKIT_TEST_LITE
+using DoubleGroups = Concat<DoubleGroupsTuple>::type;
+#else
+using DoubleGroups = ::testing::Types<liekit::SO3d, liekit::SE3d, liekit::SE2d,
+                                      liekit::Bundle<liekit::SE3d, liekit::R3d>>;
 #endif
 
-// The groups of the accuracy goal, in double (float is derived from each by cast).
-using AccuracyGroups = ::testing::Types<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d,
-                                        liekit::SO2d, liekit::U1d>;
+// The groups of a list that satisfy Pred, in order.
+template <template <class> class Pred, class Tuple>
+struct Filter;
+template <template <class> class Pred, class... G>
+struct Filter<Pred, std::tuple<G...>>
+    : Concat<std::tuple<>, std::conditional_t<Pred<G>::value, std::tuple<G>, std::tuple<>>...> {};
 
-// ---- what the kit needs to know about a group -------------------------------------------
-// rot_offset / rot_dim locate the rotation angle in the tangent (translation first for SE2
-// and SE3; none for Rn); max_angle is the radius of the principal ball of log (2 pi for the
-// double cover S3); abelian groups have ad = 0.
-template <class Kernel>
-struct KernelSpec;
-template <class S>
-struct KernelSpec<liekit::SO3Kernel<S>> {
-  static constexpr int rot_offset = 0, rot_dim = 3;
-  static constexpr double max_angle = kPi;
-  static constexpr bool abelian = false;
-};
-template <class S>
-struct KernelSpec<liekit::S3Kernel<S>> : KernelSpec<liekit::SO3Kernel<S>> {
-  static constexpr double max_angle = 2 * kPi;
-};
-template <class S>
-struct KernelSpec<liekit::SE3Kernel<S>> : KernelSpec<liekit::SO3Kernel<S>> {
-  static constexpr int rot_offset = 3;
-};
-template <class S>
-struct KernelSpec<liekit::U1Kernel<S>> {
-  static constexpr int rot_offset = 0, rot_dim = 1;
-  static constexpr double max_angle = kPi;
-  static constexpr bool abelian = true;
-};
-template <class S>
-struct KernelSpec<liekit::SO2Kernel<S>> : KernelSpec<liekit::U1Kernel<S>> {};
-template <class S>
-struct KernelSpec<liekit::SE2Kernel<S>> : KernelSpec<liekit::U1Kernel<S>> {
-  static constexpr int rot_offset = 2;
-  static constexpr bool abelian = false;
-};
-template <class S, int N>
-struct KernelSpec<liekit::RnKernel<S, N>> {
-  static constexpr int rot_offset = 0, rot_dim = 0;
-  static constexpr double max_angle = kPi;  // only the norm of the sampled tangents
-  static constexpr bool abelian = true;
-};
-template <class... Parts>
-struct KernelSpec<liekit::BundleKernel<Parts...>> {
-  static constexpr int rot_offset = -1, rot_dim = -1;  // per part
-  static constexpr double max_angle = std::min({KernelSpec<typename Parts::Kernel>::max_angle...});
-  static constexpr bool abelian = (KernelSpec<typename Parts::Kernel>::abelian && ...);
-};
+// The groups of the accuracy goal: those with a rotation, in double (float is derived from
+// each by cast); Bundles are their parts.
 template <class G>
-using Spec = KernelSpec<typename G::Kernel>;
+struct HasRotation : std::bool_constant<!liekit::is_bundle_v<G> && (G::Kernel::rotation.size > 0)> {
+};
+using AccuracyGroups = Filter<HasRotation, DoubleGroupsTuple>::type;
 
-// Readable typed-test names ("SO3d", "Bundle_SE3d_R3d") instead of the kernel spelling.
-template <class Kernel>
-struct KernelName;
-template <class S>
-struct KernelName<liekit::SO3Kernel<S>> {
-  static std::string get() { return "SO3"; }
-};
-template <class S>
-struct KernelName<liekit::S3Kernel<S>> {
-  static std::string get() { return "S3"; }
-};
-template <class S>
-struct KernelName<liekit::SE3Kernel<S>> {
-  static std::string get() { return "SE3"; }
-};
-template <class S>
-struct KernelName<liekit::SE2Kernel<S>> {
-  static std::string get() { return "SE2"; }
-};
-template <class S>
-struct KernelName<liekit::SO2Kernel<S>> {
-  static std::string get() { return "SO2"; }
-};
-template <class S>
-struct KernelName<liekit::U1Kernel<S>> {
-  static std::string get() { return "U1"; }
-};
-template <class S, int N>
-struct KernelName<liekit::RnKernel<S, N>> {
-  static std::string get() { return std::string("R").append(std::to_string(N)); }
-};
+// ---- what the kit needs to know about a group: the kernel's own facts --------------------
+// rot_offset / rot_dim locate the rotation angle in the tangent (none for Rn; -1 for a Bundle,
+// whose parts have theirs); max_angle is the radius of the principal ball of log (2 pi for the
+// double cover S3; pi for the norm of Rn's sampled tangents); abelian groups have ad = 0.
 template <class G>
-std::string group_name() {
+constexpr double max_angle_of() {
   using K = typename G::Kernel;
-  // appends only: GCC 12 warns (-Wrestrict, a false positive) on "literal" + std::string
-  std::string name;
-  if constexpr (requires { K::Count; }) {
-    name.append("Bundle");
-    [&]<std::size_t... I>(std::index_sequence<I...>) {
-      ((name.append("_"), name.append(group_name<typename K::template Part<I>>())), ...);
+  if constexpr (liekit::is_bundle_v<G>) {
+    return []<std::size_t... I>(std::index_sequence<I...>) {
+      return std::min({max_angle_of<typename K::template Part<I>>()...});
     }
     (std::make_index_sequence<K::Count>{});
   } else {
-    name.append(KernelName<K>::get());
-    name.append(std::is_same_v<typename G::Scalar, float> ? "f" : "d");
+    return K::rotation.size > 0 ? K::log_radius : kPi;
+  }
+}
+template <class G>
+struct Spec {
+  using K = typename G::Kernel;
+  static constexpr bool bundle = liekit::is_bundle_v<G>;
+  static constexpr int rot_offset = bundle ? -1 : K::rotation.offset;
+  static constexpr int rot_dim = bundle ? -1 : K::rotation.size;
+  static constexpr double max_angle = max_angle_of<G>();
+  static constexpr bool abelian = K::commutative;
+};
+
+// Readable typed-test names ("SO3d", "Bundle_SE3d_R3d") from the kernels' names.
+template <class G>
+std::string group_name() {
+  std::string name;
+  for (const char c : liekit::group_name<G>()) {
+    if (c == '<' || c == ',') name.push_back('_');
+    if (c != '<' && c != '>' && c != ',' && c != ' ') name.push_back(c);
   }
   return name;
 }
@@ -174,7 +144,7 @@ struct GroupNames {
 };
 
 template <class G>
-constexpr bool is_bundle = Spec<G>::rot_dim < 0;
+constexpr bool is_bundle = liekit::is_bundle_v<G>;
 
 template <class G>
 using ScalarOf = typename G::Scalar;
@@ -287,20 +257,13 @@ inline double angle_of(double t) {
 // kept strictly below pi (float(pi) > pi).
 template <class S>
 std::vector<S> edge_angles() {
-  using liekit::detail::kCosc4Limit;
-  using liekit::detail::kCotcLimit;
   using liekit::detail::kInverseTrigLimit;
-  using liekit::detail::kSe3Q3Limit;
-  using liekit::detail::kSinc3Limit;
-  using liekit::detail::kSmallAngle;
   const double delta = std::is_same_v<S, float> ? 1e-5 : 1e-12;
-  std::vector<double> t_limits = {kSmallAngle<S>, kSinc3Limit<S>, kCosc4Limit<S>,
-                                  kSe3Q3Limit<S>, kCotcLimit<S>,  kInverseTrigLimit<S>};
   std::vector<double> angles = {0.0,  1e-12, 1e-8,    1e-6,       1e-4,
                                 1e-3, 0.5,   kPi / 2, kPi - 1e-6, kPi - 1e-9};
-  for (double t : t_limits) {
-    angles.push_back(angle_of(t * (1 - delta)));
-    angles.push_back(angle_of(t * (1 + delta)));
+  for (const auto& threshold : liekit::detail::kAngleThresholds<S>) {
+    angles.push_back(angle_of(threshold.limit * (1 - delta)));
+    angles.push_back(angle_of(threshold.limit * (1 + delta)));
   }
   const double L = kInverseTrigLimit<S>;
   for (double f : {1 - delta, 1 + delta}) {
@@ -494,7 +457,7 @@ MatL<N> series_dl_expinv(const MatL<N>& ad) {
 // ad(a) and hat(a) in long double: the group rebound to long double (ad and hat are linear,
 // so the rebinding adds no rounding beyond the exact widening of a).
 template <class G>
-using LongDoubleGroup = liekit::LieGroup<typename G::Kernel::template Rebind<long double>>;
+using LongDoubleGroup = liekit::Rebind<G, long double>;
 
 template <class G>
 MatL<G::Dof> ad_l(const TangentOf<G>& a) {

@@ -17,6 +17,7 @@
 #include <type_traits>
 
 #include "liekit/liekit.hpp"
+#include "test_kit.hpp"
 
 namespace {
 
@@ -102,22 +103,16 @@ typename G::Point random_point(Urbg& urbg) {
   return p;
 }
 
-// normalize() leaves a vector space untouched.
+// normalize() leaves a group without a rotation (a vector space) untouched.
 template <class G>
-constexpr bool kNormalizeIsNoop = std::is_same_v<G, R3d>;
+constexpr bool kNormalizeIsNoop = !is_bundle_v<G> && G::Kernel::rotation.size == 0;
 
 // ---- typed tests over every group -----------------------------------------------------------
 
 template <class G>
 class MapTest : public ::testing::Test {};
-// The sanitizer build (LIEKIT_TEST_LITE) runs a shorter list: memory and UB errors do not
-// depend on the group, and this file's instantiations dominate its compile time.
-#ifndef LIEKIT_TEST_LITE
-using Groups = ::testing::Types<SO3d, S3d, SE3d, SE2d, SO2d, U1d, R3d, Bundle<SE3d, R3d>>;
-#else
-using Groups = ::testing::Types<SO3d, SE3d, SE2d, Bundle<SE3d, R3d>>;
-#endif
-TYPED_TEST_SUITE(MapTest, Groups);
+// Every group over double (the sanitizer build's shorter list: see test_kit.hpp).
+TYPED_TEST_SUITE(MapTest, liekit_test::DoubleGroups, liekit_test::GroupNames);
 
 TYPED_TEST(MapTest, StaticProperties) {
   using G = TypeParam;

@@ -196,19 +196,14 @@ Tangent weighted_sum(const std::array<double, N>& w, const std::array<Tangent, K
   return sum;
 }
 
-template <class Kernel>
-struct is_rn : std::false_type {};
-template <class S, int N>
-struct is_rn<RnKernel<S, N>> : std::true_type {};
-
-// [a, b]: part by part on a Bundle and zero on Rn, without forming the Dof x Dof matrix of ad
-// (the sensitivity state Bundle<G, R^(Dof*Dof)> has Dof up to 42).
+// [a, b]: zero on a commutative group, part by part on a Bundle, without forming the Dof x Dof
+// matrix of ad (the sensitivity state Bundle<G, R^(Dof*Dof)> has Dof up to 42).
 template <class Group>
 TangentOf<Group> bracket(const TangentOf<Group>& a, const TangentOf<Group>& b) {
   using K = typename Group::Kernel;
-  if constexpr (is_rn<K>::value) {
+  if constexpr (K::commutative) {
     return TangentOf<Group>::Zero();
-  } else if constexpr (requires { K::Count; }) {
+  } else if constexpr (is_bundle_v<Group>) {
     TangentOf<Group> c;
     K::for_each_part([&](auto i) {
       using P = typename K::template Part<i>;

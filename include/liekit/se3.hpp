@@ -148,17 +148,6 @@ struct SE3Kernel {
     return detail::quaternion_rotate(x.template tail<4>(), p) + x.template head<3>();
   }
 
-  // Q(v, w) of the left Jacobian [Jl Q; 0 Jl] (Barfoot (7.86)), with its products of skew
-  // matrices expanded through hat(a) hat(b) = b a^T - (a . b) I, s = w . v:
-  //   Q = c (v w^T + w v^T) - 2 c3 s w w^T + 2 s (c3 theta^2 - c) I
-  //       + hat((1/2 - c2 theta^2) v + (2 c2 - c) s w)
-  // (no product of matrices; checked against the series (5.31) in tests/test_accuracy.cpp).
-  LIEKIT_ALWAYS_INLINE static Mat3 Q(const Vec3& v, const Vec3& w, const Coeffs3& k) {
-    const S s = w.dot(v), c2 = k.cosc4(), c3 = k.se3_q3();
-    Mat3 M = k.c * (v * w.transpose() + w * v.transpose()) - (S(2) * c3 * s) * (w * w.transpose());
-    M.diagonal().array() += S(2) * s * (c3 * k.t - k.c);
-    return M + detail::skew((S(0.5) - c2 * k.t) * v + ((S(2) * c2 - k.c) * s) * w);
-  }
   // Ambient Jacobians: block diagonal, R (resp. R^T) for the translation and S3's blocks for the
   // quaternion (V(w) v and V(w)^-1 t have no w-derivative at v = 0, t = 0).
   template <class X>
@@ -177,11 +166,11 @@ struct SE3Kernel {
   }
 
   static Mat6 dr_exp(const Vec3& v, const Vec3& w, const Coeffs3& k) {
-    return upper(detail::rotation_dr_exp(w, k), Q(-v, -w, k));
+    return upper(detail::rotation_dr_exp(w, k), detail::rotation_q<S>(-v, -w, k));
   }
   static Mat6 dr_expinv(const Vec3& v, const Vec3& w, const Coeffs3& k) {
     const Mat3 Jinv = detail::rotation_dr_expinv(w, k);
-    return upper(Jinv, -Jinv * Q(-v, -w, k) * Jinv);
+    return upper(Jinv, -Jinv * detail::rotation_q<S>(-v, -w, k) * Jinv);
   }
   static Mat6 dr_exp(const Vec6& a) {
     const Vec3 w = a.template tail<3>();

@@ -156,6 +156,24 @@ inline constexpr double kCotcLimit = per_type<S>(2.0, 2.0);
 template <class S>
 inline constexpr double kInverseTrigLimit = per_type<S>(1.0e-3, 1.0e-2);
 
+// Every branch point of the coefficients of one variable, named, for the tests that sample
+// both sides of each (tests/test_kit.hpp).  The rotation coefficients switch on theta^2; a
+// coefficient of two variables (the similarity groups' (theta, sigma)) lists its thresholds
+// on its second variable the same way, beside these.
+struct Threshold {
+  const char* coefficient;
+  double limit;  // on the variable, theta^2 here
+};
+template <class S>
+inline constexpr std::array<Threshold, 6> kAngleThresholds = {{
+    {"half-angle series", kSmallAngle<S>},
+    {"(x - sin x)/x^3", kSinc3Limit<S>},
+    {"(x^2/2 + cos x - 1)/x^4", kCosc4Limit<S>},
+    {"SE3 Q c3", kSe3Q3Limit<S>},
+    {"cot form of dr_expinv", kCotcLimit<S>},
+    {"atan(y)/y, asin(s)/s", kInverseTrigLimit<S>},
+}};
+
 // ---------------------------------------------------------------------------------------
 // Shared coefficients of a rotation by angle theta (SO3, S3, SE3 and, with signed theta,
 // SO2 / SE2).  Computed once, from one sqrt and one sin/cos of theta/2, and reused by exp,

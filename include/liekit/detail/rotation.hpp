@@ -81,6 +81,24 @@ LIEKIT_ALWAYS_INLINE Matrix3<S> rotation_dr_expinv(const Vector3<S>& w,
   return rotation_series(w, S(1), S(0.5), k.cotc());
 }
 
+// Q(v, w) of SE3's left Jacobian [Jl Q; 0 Jl] (Barfoot, State Estimation for Robotics, 2017,
+// (7.86)), shared by every group with a translation beside an SO3 rotation (SE3 once, an
+// extended pose once per vector).  Its products of skew matrices expanded through
+// hat(a) hat(b) = b a^T - (a . b) I, s = w . v:
+//   Q = c (v w^T + w v^T) - 2 c3 s w w^T + 2 s (c3 theta^2 - c) I
+//       + hat((1/2 - c2 theta^2) v + (2 c2 - c) s w)
+// with c2 = cosc4(), c3 = se3_q3() (no product of matrices; checked against the series (5.31)
+// in tests/test_accuracy.cpp).
+template <class S>
+LIEKIT_ALWAYS_INLINE Matrix3<S> rotation_q(const Vector3<S>& v, const Vector3<S>& w,
+                                           const RotationCoeffs<S>& k) {
+  const S s = w.dot(v), c2 = k.cosc4(), c3 = k.se3_q3();
+  Matrix3<S> M =
+      k.c * (v * w.transpose() + w * v.transpose()) - (S(2) * c3 * s) * (w * w.transpose());
+  M.diagonal().array() += S(2) * s * (c3 * k.t - k.c);
+  return M + skew((S(0.5) - c2 * k.t) * v + ((S(2) * c2 - k.c) * s) * w);
+}
+
 // The rotation vector of a rotation matrix, accurate over [0, pi] (reference notes 11.11,
 // made robust): the angle from atan2(|s|, c) with s = vee(R - R^T)/2 = sin(theta) n and
 // c = (tr R - 1)/2; the axis from s while cos(theta) > -0.9 (|s| > 0.43, so s keeps its
