@@ -55,14 +55,9 @@
 //    the increments |log(x_i^-1 x_{i+1})| are small (the curvature terms are of second order in
 //    them), and Gauss-Newton / LM converge quadratically to it from the C1 start.  Beyond that
 //    there is no proof here, and uniqueness is not claimed either (LM finds a solution reached
-//    from the C1 start).  In practice
-//    (tests/test_bezier.cpp and experiments) LM reached max |r| ~ 1e-14 or below in 5-35
-//    iterations on every case tried: random walks on SO3, SE3, SE2 with increments up to ~pi
-//    per segment (the log wraps at pi), time gaps with ratios up to 100, up to 500 points.  No
-//    failure was found, but none is excluded: interpolate_c2() reports the largest residual
-//    (FitReport) so that a caller can tell.  With very non-uniform times the solution can be
-//    wild, as the flat natural spline is: |v_2| of tens of radians (many turns within a long
-//    segment) was seen with gap ratios ~100 and ~pi increments.
+//    from the C1 start): interpolate_c2() reports the largest residual (FitReport) so that a
+//    caller can tell.  With very non-uniform times the solution can be wild, as the flat natural
+//    spline is (the cases tried: docs/spline.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -220,104 +215,19 @@ class BezierSpline {
                                      FitReport* report = nullptr) requires(K == 3) {
     check_data(times, points);
     std::vector<Segment> segs = c1_segments(times, points);
-    const std::size_t n = segs.size();
-    using V = Rn<double, Dof>;
-    std::vector<double> z(3 * n * Dof);
-    auto at = [&](std::size_t i, int j) { return z.data() + (3 * i + j) * Dof; };
-    for (std::size_t i = 0; i < n; ++i)
-      for (int j = 0; j < 3; ++j) Eigen::Map<Tangent>(at(i, j)) = segs[i].v[j];
-
+    std::vector<double> z = stacked_coefficients(segs);  // the unknowns, solved in place
     optim::Problem problem;
-    std::vector<optim::Var<V>> var(3 * n);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int j = 0; j < 3; ++j) var[3 * i + j] = problem.add_variable<V>(at(i, j));
-    std::vector<double> h(n);
-    for (std::size_t i = 0; i < n; ++i) h[i] = times[i + 1] - times[i];
-
-    // The residual functors (analytic Jacobians; see the top of optim/problem.hpp).
-    using Vec = Eigen::Matrix<double, Dof, 1>;
-    using Blk = Eigen::Matrix<double, Dof, Dof>;
-    const Blk I = Blk::Identity();
-    for (std::size_t i = 0; i < n; ++i) {
-      const G dinv = (points[i].inverse() * points[i + 1]).inverse();
-      problem.add_analytic_residual<Dof>(
-          [dinv](const V& a, const V& b, const V& c, Vec& r, Blk* J1, Blk* J2, Blk* J3) {
-            return interpolation(dinv, a.coeffs(), b.coeffs(), c.coeffs(), r, J1, J2, J3);
-          },
-          var[3 * i], var[3 * i + 1], var[3 * i + 2]);
+    const std::vector<optim::Var<Unknown>> var = add_unknowns(problem, z);
+    add_interpolation_residuals(problem, var, points);
+    add_joint_residuals(problem, var, times);
+    add_natural_ends(problem, var);
+    const FitReport reached = solve_c2(problem, options);
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      segs[i] = exact_segment(points[i], points[i + 1], Eigen::Map<const Tangent>(at(z, i, 0)),
+                              Eigen::Map<const Tangent>(at(z, i, 1)),
+                              Eigen::Map<const Tangent>(at(z, i, 2)));
     }
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      const double hb = 0.5 * (h[i] + h[i + 1]);
-      const double ca = hb / h[i], cb = hb / h[i + 1];
-      problem.add_analytic_residual<Dof>(
-          [ca, cb, I](const V& v3, const V& v1n, Vec& r, Blk* Ja, Blk* Jb) {
-            r = ca * v3.coeffs() - cb * v1n.coeffs();
-            if (Ja) *Ja = ca * I;
-            if (Jb) *Jb = -cb * I;
-            return true;
-          },
-          var[3 * i + 2], var[3 * (i + 1)]);
-      const double qa = ca * ca, qb = cb * cb;
-      problem.add_analytic_residual<Dof>(
-          [qa, qb, I](const V& v2, const V& v3, const V& v1n, const V& v2n, Vec& r, Blk* J2,
-                      Blk* J3, Blk* J1n, Blk* J2n) {
-            Vec e;
-            end_acceleration(v2.coeffs(), v3.coeffs(), e, J2, J3);
-            r = qa * e - qb * (v2n.coeffs() - v1n.coeffs());
-            if (J2) *J2 *= qa;
-            if (J3) *J3 *= qa;
-            if (J1n) *J1n = qb * I;
-            if (J2n) *J2n = -qb * I;
-            return true;
-          },
-          var[3 * i + 1], var[3 * i + 2], var[3 * (i + 1)], var[3 * (i + 1) + 1]);
-    }
-    problem.add_analytic_residual<Dof>(
-        [I](const V& v1, const V& v2, Vec& r, Blk* J1, Blk* J2) {
-          r = v2.coeffs() - v1.coeffs();
-          if (J1) *J1 = -I;
-          if (J2) *J2 = I;
-          return true;
-        },
-        var[0], var[1]);
-    problem.add_analytic_residual<Dof>(
-        [](const V& v2, const V& v3, Vec& r, Blk* J2, Blk* J3) {
-          end_acceleration(v2.coeffs(), v3.coeffs(), r, J2, J3);
-          return true;
-        },
-        var[3 * (n - 1) + 1], var[3 * (n - 1) + 2]);
-
-    FitReport local;
-    local.summary = optim::solve_sparse(problem, options);
-    {
-      Eigen::VectorXd r;
-      local.max_residual = optim::evaluate(problem, r) ? r.cwiseAbs().maxCoeff()
-                                                       : std::numeric_limits<double>::infinity();
-    }
-    // Exact interpolation: v_2 is corrected by Newton steps on its own branch, v_2 +=
-    // dr_expinv(v_2) eps with eps = log(exp(-v_2) exp(-v_1) d exp(-v_3)).  (Not the principal log
-    // of step 2: LM may converge to |v_2| beyond the log's range -- e.g. pi on SO3 -- and the
-    // principal log would then give another segment with the same ends but a different
-    // acceleration.) If that fails (LM stopped far from a solution) step 2 is used: C1 remains.
-    for (std::size_t i = 0; i < n; ++i) {
-      const Tangent v1 = Eigen::Map<const Tangent>(at(i, 0));
-      const Tangent v3 = Eigen::Map<const Tangent>(at(i, 2));
-      const G target = G::exp(-v1) * points[i].inverse() * points[i + 1] * G::exp(-v3);
-      Tangent v2 = Eigen::Map<const Tangent>(at(i, 1));
-      double err = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 4 && err > 0; ++k) {
-        const Tangent eps = (G::exp(-v2) * target).log();
-        err = eps.allFinite() ? eps.norm() : std::numeric_limits<double>::infinity();
-        if (!(err < 1e-6)) break;
-        v2 += G::dr_expinv(v2) * eps;
-      }
-      if (err < 1e-6 && v2.allFinite() && (G::exp(-v2) * target).log().norm() < 1e-13) {
-        segs[i] = Segment{points[i], {v1, v2, v3}};
-      } else {
-        segs[i] = cubic_segment(points[i], points[i + 1], v1, v3);
-      }
-    }
-    if (report) *report = local;
+    if (report) *report = reached;
     return BezierSpline(times, std::move(segs));
   }
 
@@ -359,6 +269,135 @@ class BezierSpline {
   }
 
  private:
+  // ---- the C2 system: unknowns v_{1,i}, v_{2,i}, v_{3,i} of every segment, stacked ----------
+  using Unknown = Rn<double, Dof>;
+  using Vec = Eigen::Matrix<double, Dof, 1>;
+  using Blk = Eigen::Matrix<double, Dof, Dof>;
+
+  // Coefficient j of segment i in the stacked unknowns.
+  static double* at(std::vector<double>& z, std::size_t i, int j) {
+    return z.data() + (3 * i + static_cast<std::size_t>(j)) * Dof;
+  }
+
+  static std::vector<double> stacked_coefficients(const std::vector<Segment>& segs) {
+    std::vector<double> z(3 * segs.size() * Dof);
+    for (std::size_t i = 0; i < segs.size(); ++i)
+      for (int j = 0; j < 3; ++j) Eigen::Map<Tangent>(at(z, i, j)) = segs[i].v[j];
+    return z;
+  }
+
+  static std::vector<optim::Var<Unknown>> add_unknowns(optim::Problem& problem,
+                                                       std::vector<double>& z) {
+    const std::size_t n = z.size() / (3 * Dof);
+    std::vector<optim::Var<Unknown>> var(3 * n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int j = 0; j < 3; ++j) var[3 * i + j] = problem.add_variable<Unknown>(at(z, i, j));
+    return var;
+  }
+
+  // exp(v_{1,i}) exp(v_{2,i}) exp(v_{3,i}) = x_i^-1 x_{i+1} (the residual functors have analytic
+  // Jacobians; see the top of optim/problem.hpp).
+  static void add_interpolation_residuals(optim::Problem& problem,
+                                          const std::vector<optim::Var<Unknown>>& var,
+                                          const std::vector<G>& points) {
+    for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+      const G dinv = (points[i].inverse() * points[i + 1]).inverse();
+      problem.add_analytic_residual<Dof>(
+          [dinv](const Unknown& a, const Unknown& b, const Unknown& c, Vec& r, Blk* J1, Blk* J2,
+                 Blk* J3) {
+            return interpolation(dinv, a.coeffs(), b.coeffs(), c.coeffs(), r, J1, J2, J3);
+          },
+          var[3 * i], var[3 * i + 1], var[3 * i + 2]);
+    }
+  }
+
+  // (C1) times hb and (C2) times hb^2 at every joint x_{i+1}, hb = (h_i + h_{i+1}) / 2.
+  static void add_joint_residuals(optim::Problem& problem,
+                                  const std::vector<optim::Var<Unknown>>& var,
+                                  const std::vector<double>& times) {
+    const Blk I = Blk::Identity();
+    for (std::size_t i = 0; i + 2 < times.size(); ++i) {
+      const double h0 = times[i + 1] - times[i], h1 = times[i + 2] - times[i + 1];
+      const double hb = 0.5 * (h0 + h1);
+      const double ca = hb / h0, cb = hb / h1;
+      problem.add_analytic_residual<Dof>(
+          [ca, cb, I](const Unknown& v3, const Unknown& v1n, Vec& r, Blk* Ja, Blk* Jb) {
+            r = ca * v3.coeffs() - cb * v1n.coeffs();
+            if (Ja) *Ja = ca * I;
+            if (Jb) *Jb = -cb * I;
+            return true;
+          },
+          var[3 * i + 2], var[3 * (i + 1)]);
+      const double qa = ca * ca, qb = cb * cb;
+      problem.add_analytic_residual<Dof>(
+          [qa, qb, I](const Unknown& v2, const Unknown& v3, const Unknown& v1n, const Unknown& v2n,
+                      Vec& r, Blk* J2, Blk* J3, Blk* J1n, Blk* J2n) {
+            Vec e;
+            end_acceleration(v2.coeffs(), v3.coeffs(), e, J2, J3);
+            r = qa * e - qb * (v2n.coeffs() - v1n.coeffs());
+            if (J2) *J2 *= qa;
+            if (J3) *J3 *= qa;
+            if (J1n) *J1n = qb * I;
+            if (J2n) *J2n = -qb * I;
+            return true;
+          },
+          var[3 * i + 1], var[3 * i + 2], var[3 * (i + 1)], var[3 * (i + 1) + 1]);
+    }
+  }
+
+  // Zero acceleration at both ends: v_{2,0} = v_{1,0}, Ad_{exp(-v_{3,n-1})} v_{2,n-1} = v_{3,n-1}.
+  static void add_natural_ends(optim::Problem& problem,
+                               const std::vector<optim::Var<Unknown>>& var) {
+    const Blk I = Blk::Identity();
+    problem.add_analytic_residual<Dof>(
+        [I](const Unknown& v1, const Unknown& v2, Vec& r, Blk* J1, Blk* J2) {
+          r = v2.coeffs() - v1.coeffs();
+          if (J1) *J1 = -I;
+          if (J2) *J2 = I;
+          return true;
+        },
+        var[0], var[1]);
+    const std::size_t last = var.size() / 3 - 1;
+    problem.add_analytic_residual<Dof>(
+        [](const Unknown& v2, const Unknown& v3, Vec& r, Blk* J2, Blk* J3) {
+          end_acceleration(v2.coeffs(), v3.coeffs(), r, J2, J3);
+          return true;
+        },
+        var[3 * last + 1], var[3 * last + 2]);
+  }
+
+  // LM, and the largest residual component at its result.
+  static FitReport solve_c2(optim::Problem& problem, const optim::SparseOptions& options) {
+    FitReport reached;
+    reached.summary = optim::solve_sparse(problem, options);
+    Eigen::VectorXd r;
+    reached.max_residual = optim::evaluate(problem, r) ? r.cwiseAbs().maxCoeff()
+                                                       : std::numeric_limits<double>::infinity();
+    return reached;
+  }
+
+  // Segment xa .. xb from the solved v1, v2, v3, interpolating exactly: v_2 is corrected by
+  // Newton steps on its own branch, v_2 += dr_expinv(v_2) eps with eps = log(exp(-v_2)
+  // exp(-v_1) d exp(-v_3)).  Not the principal log of step 2: LM may converge to |v_2| beyond
+  // the log's range (e.g. pi on SO3), and the principal log would give another segment with the
+  // same ends but a different acceleration.  Where that fails (LM stopped far from a solution)
+  // step 2 closes the segment: C1 remains.
+  static Segment exact_segment(const G& xa, const G& xb, const Tangent& v1, Tangent v2,
+                               const Tangent& v3) {
+    const G target = G::exp(-v1) * xa.inverse() * xb * G::exp(-v3);
+    double err = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 4 && err > 0; ++k) {
+      const Tangent eps = (G::exp(-v2) * target).log();
+      err = eps.allFinite() ? eps.norm() : std::numeric_limits<double>::infinity();
+      if (!(err < 1e-6)) break;
+      v2 += G::dr_expinv(v2) * eps;
+    }
+    if (err < 1e-6 && v2.allFinite() && (G::exp(-v2) * target).log().norm() < 1e-13) {
+      return Segment{xa, {v1, v2, v3}};
+    }
+    return cubic_segment(xa, xb, v1, v3);
+  }
+
   static void check(bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("spline::BezierSpline: " + what);
   }
