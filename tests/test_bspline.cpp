@@ -351,15 +351,8 @@ TEST(BSplineRn, ReproducesConstantsAndLines) {
 // ---- every group -----------------------------------------------------------------------------
 template <class G>
 class BSplineOnGroups : public ::testing::Test {};
-// The sanitizer build (LIEKIT_TEST_LITE) runs a shorter list: memory and UB errors do not
-// depend on the group, and this file's instantiations dominate its compile time.
-#ifndef LIEKIT_TEST_LITE
-using SplineGroups =
-    ::testing::Types<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d, liekit::SO2d,
-                     liekit::U1d, liekit::R3d, liekit::Bundle<liekit::SO3d, liekit::R3d>>;
-#else
-using SplineGroups = ::testing::Types<liekit::SO3d, liekit::SE3d, liekit::SE2d, liekit::R3d>;
-#endif
+// Every group over double (the sanitizer build's shorter list: see test_kit.hpp).
+using SplineGroups = DoubleGroups;
 TYPED_TEST_SUITE(BSplineOnGroups, SplineGroups, GroupNames);
 
 TYPED_TEST(BSplineOnGroups, ConstantControlPointsGiveAConstant) {
