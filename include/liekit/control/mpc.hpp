@@ -147,6 +147,11 @@ class Mpc {
   int n_con() const { return N() * (NX + NU + nc() + nh()); }
   int du(int k) const { return k * NU; }                   // column of du_k
   int ax(int k) const { return N() * NU + (k - 1) * NX; }  // column of a_k, k = 1..N
+  // First rows of stage k's dynamics, input box, input rows C and state rows H, in this order.
+  int dynamics_row(int k) const { return k * NX; }
+  int box_row(int k) const { return N() * NX + k * NU; }
+  int input_row(int k) const { return N() * (NX + NU) + k * nc(); }
+  int state_row(int k) const { return N() * (NX + NU + nc()) + k * nh(); }
 
   bool valid(const G& x0, std::span<const G> x_ref, std::span<const Input> u_ref) const;
   template <class Mat>
@@ -156,8 +161,28 @@ class Mpc {
     return ldlt.info() == Eigen::Success && ldlt.isPositive();
   }
   Input clamp(const Input& u) const { return u.cwiseMax(s_.u_min).cwiseMin(s_.u_max); }
+  void start_plan(double t, std::span<const Input> u_ref);
   void rollout(double t, const G& x0);
+
+  // The QP of one SQP iteration, term by term.
   void build_qp(double t, std::span<const G> x_ref, std::span<const Input> u_ref);
+  void add_input_cost(std::span<const Input> u_ref);
+  Eigen::Matrix<double, NX + NU, NX + NU> hold_discretization(
+      const Linearization<G, NU>& lin) const;
+  void add_dynamics(int k, double tk);
+  void add_state_terms(int k, const G& x_ref);
+  void add_input_box(int k);
+  void add_input_rows(int k);
+  void assemble_qp();
+
+  // The SQP.
+  using Clock = std::chrono::steady_clock;
+  enum class SqpNext { Iterate, Finish, Abort };  // Abort: a failed QP, the plan stays as it was
+  bool qp_settings(Clock::time_point start, int it, QpSettings& qs) const;
+  QpStatus load_qp(const QpSettings& qs);
+  double apply_step();
+  SqpNext sqp_iteration(double t, const G& x0, std::span<const G> x_ref,
+                        std::span<const Input> u_ref, Clock::time_point start, int it);
 
   Model model_;
   Settings s_;
@@ -192,105 +217,10 @@ bool Mpc<Model>::valid(const G& x0, std::span<const G> x_ref, std::span<const In
 }
 
 template <class Model>
-void Mpc<Model>::rollout(double t, const G& x0) {
-  x_.resize(N() + 1);
-  x_[0] = x0;
-  for (int k = 0; k < N(); ++k) x_[k + 1] = step(t + k * s_.dt, x_[k], u_[k]);
-}
-
-template <class Model>
-void Mpc<Model>::build_qp(double t, std::span<const G> x_ref, std::span<const Input> u_ref) {
-  constexpr int M = NX + NU;
-  const double inf = std::numeric_limits<double>::infinity();
-  tri_.clear();
-  q_.setZero(n_var());
-  l_.resize(n_con());
-  u_bound_.resize(n_con());
-
-  // Cost: 1/2 z'Pz + q'z, half the problem's cost up to a constant.
-  std::vector<Eigen::Triplet<double>>& p_tri = p_tri_;
-  p_tri.clear();
-  for (int k = 0; k < N(); ++k) {
-    for (int i = 0; i < NU; ++i)
-      for (int j = 0; j < NU; ++j) p_tri.emplace_back(du(k) + i, du(k) + j, s_.R(i, j));
-    q_.template segment<NU>(du(k)) = s_.R * (u_[k] - u_ref[k]);
-  }
-  int row = 0;
-  for (int k = 0; k < N(); ++k) {
-    const double tk = t + k * s_.dt;
-    // Dynamics row block: a_{k+1} - A_d a_k - B_d du_k = 0.
-    const Linearization<G, NU> lin = linearize(model_, tk, x_[k], u_[k]);
-    Eigen::Matrix<double, M, M> Mc = Eigen::Matrix<double, M, M>::Zero();
-    Mc.template topLeftCorner<NX, NX>() = lin.A * s_.dt;
-    Mc.template topRightCorner<NX, NU>() = lin.B * s_.dt;
-    const Eigen::Matrix<double, M, M> Md = Mc.exp();
-    for (int i = 0; i < NX; ++i) {
-      tri_.emplace_back(row + i, ax(k + 1) + i, 1.0);
-      for (int j = 0; j < NU; ++j) tri_.emplace_back(row + i, du(k) + j, -Md(i, NX + j));
-      if (k > 0)
-        for (int j = 0; j < NX; ++j) tri_.emplace_back(row + i, ax(k) + j, -Md(i, j));
-    }
-    l_.template segment<NX>(row).setZero();
-    u_bound_.template segment<NX>(row).setZero();
-    row += NX;
-
-    // State cost and rows at X_{k+1} (the terminal weight at N).
-    const typename G::Tangent e = x_[k + 1].rminus(x_ref[k + 1]);
-    const typename G::Jacobian J = G::dr_expinv(e);
-    const typename G::Jacobian& Qk = (k + 1 == N()) ? s_.Qf : s_.Q;
-    const typename G::Jacobian JQJ = J.transpose() * Qk * J;
-    for (int i = 0; i < NX; ++i)
-      for (int j = 0; j < NX; ++j) p_tri.emplace_back(ax(k + 1) + i, ax(k + 1) + j, JQJ(i, j));
-    q_.template segment<NX>(ax(k + 1)) = J.transpose() * (Qk * e);
-    if (nh() > 0) {
-      const Eigen::Matrix<double, Eigen::Dynamic, NX> HJ = s_.state_rows * J;
-      // the state rows come after all input rows: see the row order below
-      const int r0 = N() * (NX + NU + nc()) + k * nh();
-      for (int i = 0; i < nh(); ++i)
-        for (int j = 0; j < NX; ++j) tri_.emplace_back(r0 + i, ax(k + 1) + j, HJ(i, j));
-      const Eigen::VectorXd He = s_.state_rows * e;
-      l_.segment(r0, nh()) = s_.state_lo - He;
-      u_bound_.segment(r0, nh()) = s_.state_hi - He;
-    }
-  }
-  // Input bounds and rows on du_k.
-  for (int k = 0; k < N(); ++k) {
-    for (int i = 0; i < NU; ++i) tri_.emplace_back(row + i, du(k) + i, 1.0);
-    l_.template segment<NU>(row) = s_.u_min - u_[k];
-    u_bound_.template segment<NU>(row) = s_.u_max - u_[k];
-    row += NU;
-  }
-  for (int k = 0; k < N(); ++k) {
-    for (int i = 0; i < nc(); ++i)
-      for (int j = 0; j < NU; ++j) tri_.emplace_back(row + i, du(k) + j, s_.input_rows(i, j));
-    if (nc() > 0) {
-      const Eigen::VectorXd Cu = s_.input_rows * u_[k];
-      l_.segment(row, nc()) = s_.input_lo - Cu;
-      u_bound_.segment(row, nc()) = s_.input_hi - Cu;
-    }
-    row += nc();
-  }
-  // Infinite bounds minus a finite nominal stay infinite; keep them exactly so.
-  for (int i = 0; i < n_con(); ++i) {
-    if (std::isinf(l_(i))) l_(i) = -inf;
-    if (std::isinf(u_bound_(i))) u_bound_(i) = inf;
-  }
-  P_.resize(n_var(), n_var());
-  P_.setFromTriplets(p_tri.begin(), p_tri.end());
-  A_.resize(n_con(), n_var());
-  A_.setFromTriplets(tri_.begin(), tri_.end());
-}
-
-template <class Model>
-typename Mpc<Model>::Input Mpc<Model>::solve(double t, const G& x0, std::span<const G> x_ref,
-                                             std::span<const Input> u_ref) {
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  info_ = MpcInfo{};
-
-  // The plan: the previous one shifted by the steps elapsed, or the reference inputs.
+void Mpc<Model>::start_plan(double t, std::span<const Input> u_ref) {
   const bool have_plan = static_cast<int>(u_.size()) == N() && std::isfinite(t_plan_);
   if (have_plan) {
+    // Shift by the steps elapsed, repeating the last input kept.
     const int shift = std::clamp(static_cast<int>(std::lround((t - t_plan_) / s_.dt)), 0, N());
     std::rotate(u_.begin(), u_.begin() + shift, u_.end());
     for (int k = N() - shift; k < N(); ++k) u_[k] = u_[std::max(N() - shift - 1, 0)];
@@ -301,64 +231,223 @@ typename Mpc<Model>::Input Mpc<Model>::solve(double t, const G& x0, std::span<co
   }
   for (Input& u : u_) u = clamp(u.allFinite() ? u : Input::Zero());
   t_plan_ = t;
+}
+
+template <class Model>
+void Mpc<Model>::rollout(double t, const G& x0) {
+  x_.resize(N() + 1);
+  x_[0] = x0;
+  for (int k = 0; k < N(); ++k) x_[k + 1] = step(t + k * s_.dt, x_[k], u_[k]);
+}
+
+// ---- the QP of one SQP iteration -----------------------------------------------------------
+//
+// Variables z = (du_0..du_{N-1}, a_1..a_N); constraint rows in the order of the *_row helpers:
+// dynamics (NX per stage), input box (NU), input rows C (nc), state rows H (nh).
+
+template <class Model>
+void Mpc<Model>::build_qp(double t, std::span<const G> x_ref, std::span<const Input> u_ref) {
+  tri_.clear();
+  p_tri_.clear();
+  q_.setZero(n_var());
+  l_.resize(n_con());
+  u_bound_.resize(n_con());
+  add_input_cost(u_ref);
+  for (int k = 0; k < N(); ++k) {
+    add_dynamics(k, t + k * s_.dt);
+    add_state_terms(k, x_ref[k + 1]);
+  }
+  for (int k = 0; k < N(); ++k) add_input_box(k);
+  for (int k = 0; k < N(); ++k) add_input_rows(k);
+  assemble_qp();
+}
+
+// Cost 1/2 z'Pz + q'z, half the problem's cost up to a constant: the input terms.
+template <class Model>
+void Mpc<Model>::add_input_cost(std::span<const Input> u_ref) {
+  for (int k = 0; k < N(); ++k) {
+    for (int i = 0; i < NU; ++i)
+      for (int j = 0; j < NU; ++j) p_tri_.emplace_back(du(k) + i, du(k) + j, s_.R(i, j));
+    q_.template segment<NU>(du(k)) = s_.R * (u_[k] - u_ref[k]);
+  }
+}
+
+// [A_d B_d] for the zero-order hold: the top rows of exp([A B; 0 0] dt).
+template <class Model>
+auto Mpc<Model>::hold_discretization(const Linearization<G, NU>& lin) const
+    -> Eigen::Matrix<double, NX + NU, NX + NU> {
+  constexpr int M = NX + NU;
+  Eigen::Matrix<double, M, M> Mc = Eigen::Matrix<double, M, M>::Zero();
+  Mc.template topLeftCorner<NX, NX>() = lin.A * s_.dt;
+  Mc.template topRightCorner<NX, NU>() = lin.B * s_.dt;
+  return Mc.exp();
+}
+
+// Stage k's dynamics rows: a_{k+1} - A_d a_k - B_d du_k = 0 (a_0 = 0: no a_0 columns).
+template <class Model>
+void Mpc<Model>::add_dynamics(int k, double tk) {
+  const int row = dynamics_row(k);
+  const auto Md = hold_discretization(linearize(model_, tk, x_[k], u_[k]));
+  for (int i = 0; i < NX; ++i) {
+    tri_.emplace_back(row + i, ax(k + 1) + i, 1.0);
+    for (int j = 0; j < NU; ++j) tri_.emplace_back(row + i, du(k) + j, -Md(i, NX + j));
+    if (k > 0)
+      for (int j = 0; j < NX; ++j) tri_.emplace_back(row + i, ax(k) + j, -Md(i, j));
+  }
+  l_.template segment<NX>(row).setZero();
+  u_bound_.template segment<NX>(row).setZero();
+}
+
+// The state cost and the state rows at X_{k+1} (the terminal weight at N), through
+// e_{k+1} + dr_expinv(e_{k+1}) a_{k+1} (step 3 of the header).
+template <class Model>
+void Mpc<Model>::add_state_terms(int k, const G& x_ref) {
+  const typename G::Tangent e = x_[k + 1].rminus(x_ref);
+  const typename G::Jacobian J = G::dr_expinv(e);
+  const typename G::Jacobian& Qk = (k + 1 == N()) ? s_.Qf : s_.Q;
+  const typename G::Jacobian JQJ = J.transpose() * Qk * J;
+  for (int i = 0; i < NX; ++i)
+    for (int j = 0; j < NX; ++j) p_tri_.emplace_back(ax(k + 1) + i, ax(k + 1) + j, JQJ(i, j));
+  q_.template segment<NX>(ax(k + 1)) = J.transpose() * (Qk * e);
+  if (nh() == 0) return;
+  const Eigen::Matrix<double, Eigen::Dynamic, NX> HJ = s_.state_rows * J;
+  const int row = state_row(k);
+  for (int i = 0; i < nh(); ++i)
+    for (int j = 0; j < NX; ++j) tri_.emplace_back(row + i, ax(k + 1) + j, HJ(i, j));
+  const Eigen::VectorXd He = s_.state_rows * e;
+  l_.segment(row, nh()) = s_.state_lo - He;
+  u_bound_.segment(row, nh()) = s_.state_hi - He;
+}
+
+// u_min - u_k <= du_k <= u_max - u_k.
+template <class Model>
+void Mpc<Model>::add_input_box(int k) {
+  const int row = box_row(k);
+  for (int i = 0; i < NU; ++i) tri_.emplace_back(row + i, du(k) + i, 1.0);
+  l_.template segment<NU>(row) = s_.u_min - u_[k];
+  u_bound_.template segment<NU>(row) = s_.u_max - u_[k];
+}
+
+// lo_u - C u_k <= C du_k <= hi_u - C u_k.
+template <class Model>
+void Mpc<Model>::add_input_rows(int k) {
+  if (nc() == 0) return;
+  const int row = input_row(k);
+  for (int i = 0; i < nc(); ++i)
+    for (int j = 0; j < NU; ++j) tri_.emplace_back(row + i, du(k) + j, s_.input_rows(i, j));
+  const Eigen::VectorXd Cu = s_.input_rows * u_[k];
+  l_.segment(row, nc()) = s_.input_lo - Cu;
+  u_bound_.segment(row, nc()) = s_.input_hi - Cu;
+}
+
+template <class Model>
+void Mpc<Model>::assemble_qp() {
+  // Infinite bounds minus a finite nominal stay infinite; keep them exactly so.
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n_con(); ++i) {
+    if (std::isinf(l_(i))) l_(i) = -inf;
+    if (std::isinf(u_bound_(i))) u_bound_(i) = inf;
+  }
+  P_.resize(n_var(), n_var());
+  P_.setFromTriplets(p_tri_.begin(), p_tri_.end());
+  A_.resize(n_con(), n_var());
+  A_.setFromTriplets(tri_.begin(), tri_.end());
+}
+
+// ---- the SQP -------------------------------------------------------------------------------
+
+// The QP settings of iteration it with what is left of the time budget; false when the budget
+// is spent (never before the first iteration, so every solve() takes one SQP step).
+template <class Model>
+bool Mpc<Model>::qp_settings(Clock::time_point start, int it, QpSettings& qs) const {
+  qs = s_.qp;
+  if (s_.time_budget <= 0) return true;
+  const double left = s_.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
+  if (left <= 0 && it > 0) return false;
+  qs.time_limit = std::max(left, 1e-6);
+  return true;
+}
+
+// Hands the QP just built to the solver: set up once, later updated in place (the sparsity
+// pattern never changes) and warm-started from the previous duals.
+template <class Model>
+QpStatus Mpc<Model>::load_qp(const QpSettings& qs) {
+  if (!qp_ready_) {
+    const QpStatus st = qp_.setup(P_, q_, A_, l_, u_bound_, qs);
+    qp_ready_ = st != QpStatus::InvalidInput;
+    return st;
+  }
+  QpStatus st = qp_.update_settings(qs);
+  if (st != QpStatus::InvalidInput) st = qp_.update_matrices(P_, A_);
+  if (st != QpStatus::InvalidInput) st = qp_.update_vectors(q_, l_, u_bound_);
+  qp_.warm_start(Eigen::VectorXd::Zero(n_var()), qp_.y());
+  return st;
+}
+
+// u_k <- clamp(u_k + du_k); returns max |du|.
+template <class Model>
+double Mpc<Model>::apply_step() {
+  double step = 0;
+  for (int k = 0; k < N(); ++k) {
+    const Input d = qp_.x().template segment<NU>(du(k));
+    step = std::max(step, d.cwiseAbs().maxCoeff());
+    u_[k] = clamp(u_[k] + d);
+  }
+  return step;
+}
+
+// One SQP iteration (steps 1-5 of the header) and what the SQP does next.
+template <class Model>
+auto Mpc<Model>::sqp_iteration(double t, const G& x0, std::span<const G> x_ref,
+                               std::span<const Input> u_ref, Clock::time_point start, int it)
+    -> SqpNext {
+  rollout(t, x0);
+  build_qp(t, x_ref, u_ref);
+  QpSettings qs;
+  if (!qp_settings(start, it, qs)) return SqpNext::Finish;
+  if (const QpStatus st = load_qp(qs); st == QpStatus::InvalidInput) {
+    info_.status = MpcStatus::QpFailed;
+    info_.qp_status = st;
+    return SqpNext::Abort;
+  }
+  const QpInfo& qi = qp_.solve();
+  info_.qp_status = qi.status;
+  info_.qp_iterations += qi.iterations;
+  info_.sqp_iterations = it + 1;
+  if (qi.status == QpStatus::PrimalInfeasible) {
+    info_.status = MpcStatus::Infeasible;
+    return SqpNext::Abort;
+  }
+  const bool usable = qi.status == QpStatus::Solved ||
+                      ((qi.status == QpStatus::MaxIterations || qi.status == QpStatus::TimeLimit) &&
+                       qp_.x().allFinite());
+  if (!usable) {
+    info_.status = MpcStatus::QpFailed;
+    return SqpNext::Abort;
+  }
+  info_.step_norm = apply_step();
+  if (qi.status == QpStatus::Solved && info_.step_norm <= s_.sqp_tolerance) {
+    info_.status = MpcStatus::Solved;
+    return SqpNext::Finish;
+  }
+  info_.status = MpcStatus::NotConverged;
+  return SqpNext::Iterate;
+}
+
+template <class Model>
+typename Mpc<Model>::Input Mpc<Model>::solve(double t, const G& x0, std::span<const G> x_ref,
+                                             std::span<const Input> u_ref) {
+  const auto start = Clock::now();
+  info_ = MpcInfo{};
+  start_plan(t, u_ref);
   if (!valid(x0, x_ref, u_ref)) {
     info_.status = MpcStatus::InvalidInput;
     return u_[0];
   }
-
   for (int it = 0; it < s_.max_sqp_iterations; ++it) {
-    rollout(t, x0);
-    build_qp(t, x_ref, u_ref);
-    QpSettings qs = s_.qp;
-    if (s_.time_budget > 0) {
-      const double left =
-          s_.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
-      if (left <= 0 && it > 0) break;
-      qs.time_limit = std::max(left, 1e-6);
-    }
-    QpStatus st;
-    if (!qp_ready_) {
-      st = qp_.setup(P_, q_, A_, l_, u_bound_, qs);
-      qp_ready_ = st != QpStatus::InvalidInput;
-    } else {
-      st = qp_.update_settings(qs);
-      if (st != QpStatus::InvalidInput) st = qp_.update_matrices(P_, A_);
-      if (st != QpStatus::InvalidInput) st = qp_.update_vectors(q_, l_, u_bound_);
-      qp_.warm_start(Eigen::VectorXd::Zero(n_var()), qp_.y());
-    }
-    if (st == QpStatus::InvalidInput) {
-      info_.status = MpcStatus::QpFailed;
-      info_.qp_status = st;
-      return u_[0];
-    }
-    const QpInfo& qi = qp_.solve();
-    info_.qp_status = qi.status;
-    info_.qp_iterations += qi.iterations;
-    info_.sqp_iterations = it + 1;
-    if (qi.status == QpStatus::PrimalInfeasible) {
-      info_.status = MpcStatus::Infeasible;
-      return u_[0];
-    }
-    const bool usable =
-        qi.status == QpStatus::Solved ||
-        ((qi.status == QpStatus::MaxIterations || qi.status == QpStatus::TimeLimit) &&
-         qp_.x().allFinite());
-    if (!usable) {
-      info_.status = MpcStatus::QpFailed;
-      return u_[0];
-    }
-    double step = 0;
-    for (int k = 0; k < N(); ++k) {
-      const Input d = qp_.x().template segment<NU>(du(k));
-      step = std::max(step, d.cwiseAbs().maxCoeff());
-      u_[k] = clamp(u_[k] + d);
-    }
-    info_.step_norm = step;
-    if (qi.status == QpStatus::Solved && step <= s_.sqp_tolerance) {
-      info_.status = MpcStatus::Solved;
-      break;
-    }
-    info_.status = MpcStatus::NotConverged;
+    const SqpNext next = sqp_iteration(t, x0, x_ref, u_ref, start, it);
+    if (next == SqpNext::Abort) return u_[0];  // the plan as it was (see Failure above)
+    if (next == SqpNext::Finish) break;
   }
   rollout(t, x0);
   return u_[0];
