@@ -115,8 +115,8 @@ struct SE3Kernel {
   static Mat6 ad(const Vec6& a) {
     return upper(detail::skew(a.template tail<3>()), detail::skew(a.template head<3>()));
   }
-  // [X Y; 0 X], the shape of Ad, ad, dr_exp and dr_expinv (assigned by blocks: Eigen's comma
-  // initializer is not inlined and was a tenth of the SE3 spline's Jacobian time).
+  // [X Y; 0 X], the shape of Ad, ad, dr_exp and dr_expinv, assigned by blocks: Eigen's comma
+  // initializer is not inlined in the spline's Jacobian loops.
   static Mat6 upper(const Mat3& X, const Mat3& Y) { return JacobianAlgebra{X, Y}.dense(); }
   static Mat4 hat(const Vec6& a) {
     Mat4 A = Mat4::Zero();

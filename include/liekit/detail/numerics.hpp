@@ -23,7 +23,7 @@
 #include <type_traits>
 
 // Small kernels that GCC would otherwise leave out of line in callers that use them several
-// times (measured: SO3 log 1.6x, SE3 exp 1.3x faster when inlined; docs/benchmarks.md).
+// times, where the call costs as much as the kernel (docs/benchmarks.md measures it).
 #if defined(__GNUC__)
 #define LIEKIT_ALWAYS_INLINE inline __attribute__((always_inline))
 #else
