@@ -145,6 +145,7 @@ endif()
 # header); run on the shared trials when the checkout has them.
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/broad_eval.cpp")
   liekit_add_benchmark(broad_eval LIBRARIES liekit::estimation)
+  target_include_directories(broad_eval PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")  # broad/
   set(_broad_dir "${PROJECT_SOURCE_DIR}/../shared/data/broad")
   if(EXISTS "${_broad_dir}/01_undisturbed_slow_rotation_A.csv")
     add_test(NAME broad_eval_smoke

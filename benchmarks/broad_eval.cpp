@@ -18,18 +18,12 @@
 #include <string_view>
 #include <vector>
 
-#include "liekit/estimation/broad.hpp"
-#include "liekit/estimation/mahony.hpp"
-#if __has_include("liekit/estimation/eskf.hpp")
-#include "liekit/estimation/eskf.hpp"
-#define LIEKIT_HAVE_ESKF 1
-#else
-#define LIEKIT_HAVE_ESKF 0
-#endif
+#include "broad/broad.hpp"
+#include "broad/filters.hpp"
 
 namespace {
 
-using liekit::estimation::AttitudeRmse;
+using liekit::broad::AttitudeRmse;
 using liekit::estimation::ImuRecording;
 
 int usage(const char* why) {
@@ -70,24 +64,20 @@ int main(int argc, char** argv) {
     }
   }
   if (filter != "mahony" && filter != "eskf") return usage("--filter is mahony or eskf");
-  if (filter == "eskf" && !LIEKIT_HAVE_ESKF)
-    return usage("--filter eskf: this build has no liekit/estimation/eskf.hpp");
   if (files.empty()) return usage("no input files");
 
   auto run = [&](const ImuRecording& rec, bool use_mag) {
-#if LIEKIT_HAVE_ESKF
-    if (filter == "eskf") return liekit::estimation::run_eskf(rec, use_mag);
-#endif
-    return liekit::estimation::run_mahony<liekit::S3d>(rec, use_mag, options);
+    if (filter == "eskf") return liekit::broad::run_eskf(rec, use_mag);
+    return liekit::broad::run_mahony<liekit::S3d>(rec, use_mag, options);
   };
 
   double sum[2][3] = {};
   try {
     for (const std::string& file : files) {
-      const ImuRecording rec = liekit::estimation::read_broad_csv(file);
+      const ImuRecording rec = liekit::broad::read_csv(file);
       for (int mode = 0; mode < 2; ++mode) {
         const bool use_mag = mode == 0;
-        const AttitudeRmse r = liekit::estimation::broad_rmse(rec, run(rec, use_mag));
+        const AttitudeRmse r = liekit::broad::rmse(rec, run(rec, use_mag));
         std::printf(
             "TRIAL %s filter %s mode %s total_deg %.4f inclination_deg %.4f heading_deg %.4f\n",
             rec.name.c_str(), filter.c_str(), use_mag ? "9D" : "6D", r.total_deg, r.inclination_deg,

@@ -19,6 +19,9 @@ liekit_add_example(tour)
 liekit_add_example(spline_fit LIBRARIES liekit::optim)
 liekit_add_example(banana)
 liekit_add_example(attitude LIBRARIES liekit::estimation)
+if(TARGET attitude)  # the BROAD reader and recipe of benchmarks/broad
+  target_include_directories(attitude PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")
+endif()
 liekit_add_example(control_quadrotor LIBRARIES liekit::control liekit::spline)
 liekit_add_example(control_unicycle LIBRARIES liekit::control)
 if(TARGET control_unicycle)  # the figure-eight scenario of benchmarks/control_scenarios.hpp

@@ -19,13 +19,14 @@
 #include <string>
 #include <vector>
 
-#include "liekit/estimation/broad.hpp"
+#include "broad/filters.hpp"
 #include "liekit/estimation/imu.hpp"
 #include "liekit/estimation/mahony.hpp"
 
 namespace {
 
 namespace est = liekit::estimation;
+namespace broad = liekit::broad;
 constexpr double kDeg = 180 / std::numbers::pi;
 
 // ZYX Euler angles (roll, pitch, yaw) in degrees of the rotation sensor -> ENU.
@@ -62,13 +63,13 @@ int main(int argc, char** argv) {
   const std::string out_path = argc > 1 ? argv[1] : "attitude.csv";
   est::ImuRecording rec;
   try {
-    rec = argc > 2 ? est::read_broad_csv(argv[2]) : synthetic_trial();
+    rec = argc > 2 ? broad::read_csv(argv[2]) : synthetic_trial();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "attitude: %s\n", e.what());
     return 1;
   }
-  const std::vector<Eigen::Quaterniond> nine = est::run_mahony<liekit::S3d>(rec, true);
-  const std::vector<Eigen::Quaterniond> six = est::run_mahony<liekit::S3d>(rec, false);
+  const std::vector<Eigen::Quaterniond> nine = broad::run_mahony<liekit::S3d>(rec, true);
+  const std::vector<Eigen::Quaterniond> six = broad::run_mahony<liekit::S3d>(rec, false);
 
   std::FILE* out = std::fopen(out_path.c_str(), "w");
   if (!out) {
@@ -83,8 +84,8 @@ int main(int argc, char** argv) {
     const est::ImuSample& s = rec.samples[i];
     const Eigen::Vector3d t = roll_pitch_yaw(s.truth), a = roll_pitch_yaw(nine[i]),
                           b = roll_pitch_yaw(six[i]);
-    const est::AttitudeError e9 = est::attitude_error(nine[i], s.truth);
-    const est::AttitudeError e6 = est::attitude_error(six[i], s.truth);
+    const broad::AttitudeError e9 = broad::attitude_error(nine[i], s.truth);
+    const broad::AttitudeError e6 = broad::attitude_error(six[i], s.truth);
     std::fprintf(out, "%.4f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f\n",
                  s.t, int(s.movement), t.x(), t.y(), t.z(), a.x(), a.y(), a.z(), b.x(), b.y(),
                  b.z(), kDeg * e9.total, kDeg * e9.heading, kDeg * e9.inclination,
@@ -92,7 +93,7 @@ int main(int argc, char** argv) {
   }
   std::fclose(out);
 
-  const est::AttitudeRmse r9 = est::broad_rmse(rec, nine), r6 = est::broad_rmse(rec, six);
+  const broad::AttitudeRmse r9 = broad::rmse(rec, nine), r6 = broad::rmse(rec, six);
   std::printf("%s: %zu samples, %zu scored\n", rec.name.c_str(), rec.samples.size(), r9.count);
   std::printf("Mahony 9D  total %.4f  heading %.4f  inclination %.4f deg (RMSE)\n", r9.total_deg,
               r9.heading_deg, r9.inclination_deg);

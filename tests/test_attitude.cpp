@@ -1,7 +1,7 @@
-// estimation/broad.hpp, imu.hpp, mahony.hpp: the BROAD reader's errors name their line; the
-// metric on hand-checkable offsets; the authors' init; the IMU model against finite differences
-// of a spline trajectory; the Mahony filter on SO3 and S3 (agreement, NaN inputs, convergence
-// and gyro-bias recovery on synthetic data, passive and direct); and, when
+// estimation/imu.hpp, mahony.hpp and the BROAD benchmark (benchmarks/broad): the BROAD reader's
+// errors name their line; the metric on hand-checkable offsets; the authors' init; the IMU model
+// against finite differences of a spline trajectory; the Mahony filter on SO3 and S3 (agreement,
+// NaN inputs, convergence and gyro-bias recovery on synthetic data, passive and direct); and, when
 // <LIEKIT_SHARED_DATA_DIR>/broad holds the trials, the README's spot values and the published
 // RMSE.  Tests that need the data skip when it is absent.
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "liekit/estimation/broad.hpp"
+#include "broad/filters.hpp"
 #include "liekit/estimation/imu.hpp"
 #include "liekit/estimation/mahony.hpp"
 
@@ -24,6 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace est = liekit::estimation;
+namespace broad = liekit::broad;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 using Options = est::MahonyOptions;
@@ -48,8 +49,8 @@ std::string write_temp(const std::string& name, const std::string& text) {
 // The BroadError message of reading text, or "" when it parses.
 std::string read_error(const std::string& name, const std::string& text) {
   try {
-    est::read_broad_csv(write_temp(name, text));
-  } catch (const est::BroadError& e) {
+    broad::read_csv(write_temp(name, text));
+  } catch (const broad::ReadError& e) {
     return e.what();
   }
   return "";
@@ -58,7 +59,7 @@ std::string read_error(const std::string& name, const std::string& text) {
 TEST(BroadReader, ParsesValuesNanTruthAndTimeStep) {
   const std::string path =
       write_temp("good", kHeader + "\n" + kRow0 + "\n" + kRow1 + "\n" + kRow2 + "\n");
-  const est::ImuRecording rec = est::read_broad_csv(path);
+  const est::ImuRecording rec = broad::read_csv(path);
   EXPECT_EQ(rec.name, "liekit_test_attitude_good");
   ASSERT_EQ(rec.samples.size(), 3u);
   EXPECT_DOUBLE_EQ(rec.dt, 0.0035);
@@ -123,7 +124,7 @@ TEST(BroadMetric, ConstantOffsetsGiveTheirAngle) {
   const est::ImuRecording rec = constant_truth(truth, 10);
   // A heading offset is a rotation about the earth vertical, applied on the left.
   const Quaterniond yaw(Eigen::AngleAxisd(10 * kDeg, Vector3d::UnitZ()));
-  est::AttitudeRmse r = est::broad_rmse(rec, std::vector<Quaterniond>(10, yaw * truth));
+  broad::AttitudeRmse r = broad::rmse(rec, std::vector<Quaterniond>(10, yaw * truth));
   EXPECT_NEAR(r.total_deg, 10, 1e-9);
   EXPECT_NEAR(r.heading_deg, 10, 1e-9);
   EXPECT_NEAR(r.inclination_deg, 0, 1e-9);
@@ -131,7 +132,7 @@ TEST(BroadMetric, ConstantOffsetsGiveTheirAngle) {
   // A tilt about the earth x axis is all inclination; the sign of the quaternion is irrelevant.
   const Quaterniond roll(Eigen::AngleAxisd(-10 * kDeg, Vector3d::UnitX()));
   const Quaterniond est_q = roll * truth;
-  r = est::broad_rmse(rec, std::vector<Quaterniond>(10, Quaterniond(-est_q.coeffs())));
+  r = broad::rmse(rec, std::vector<Quaterniond>(10, Quaterniond(-est_q.coeffs())));
   EXPECT_NEAR(r.total_deg, 10, 1e-9);
   EXPECT_NEAR(r.heading_deg, 0, 1e-9);
   EXPECT_NEAR(r.inclination_deg, 10, 1e-9);
@@ -144,18 +145,18 @@ TEST(BroadMetric, SkipsRestAndMissingTruthButNotANanEstimate) {
   std::vector<Quaterniond> q(4, Quaterniond(Eigen::AngleAxisd(3 * kDeg, Vector3d::UnitZ())));
   q[0] = Quaterniond(Eigen::AngleAxisd(90 * kDeg, Vector3d::UnitX()));
   q[3] = Quaterniond(Eigen::AngleAxisd(4 * kDeg, Vector3d::UnitZ()));
-  const est::AttitudeRmse r = est::broad_rmse(rec, q);
+  const broad::AttitudeRmse r = broad::rmse(rec, q);
   EXPECT_EQ(r.count, 2u);
   EXPECT_NEAR(r.total_deg, std::sqrt((9.0 + 16.0) / 2), 1e-9);  // samples 2 and 3 only
   q[2].coeffs().setConstant(kNan);                              // a diverged filter must not score
-  EXPECT_TRUE(std::isnan(est::broad_rmse(rec, q).total_deg));
-  EXPECT_THROW(est::broad_rmse(rec, std::vector<Quaterniond>(3)), std::invalid_argument);
+  EXPECT_TRUE(std::isnan(broad::rmse(rec, q).total_deg));
+  EXPECT_THROW(broad::rmse(rec, std::vector<Quaterniond>(3)), std::invalid_argument);
 }
 
 // A level sensor on the ENU axes, in BROAD's lab field: the authors' init is then the true NWU
 // attitude, a yaw of -90 degrees, and maps to the identity in ENU (1e-15: a few roundings).
 TEST(BroadInit, LevelSensorOnTheEnuAxes) {
-  const Quaterniond q = est::quat_from_acc_mag_broad(Vector3d(0, 0, 9.81), Vector3d(0, 15, -38));
+  const Quaterniond q = broad::quat_from_acc_mag(Vector3d(0, 0, 9.81), Vector3d(0, 15, -38));
   EXPECT_NEAR(q.angularDistance(Quaterniond(Eigen::AngleAxisd(-90 * kDeg, Vector3d::UnitZ()))), 0,
               1e-15);
   EXPECT_NEAR((est::enu_from_nwu() * q).angularDistance(Quaterniond::Identity()), 0, 1e-15);
@@ -333,8 +334,8 @@ TEST(Mahony, SO3AndS3AgreeOnSyntheticData) {
       Options o;
       o.step = step;
       o.form = form;
-      const auto a = est::run_mahony<liekit::SO3d>(d.rec, true, o);
-      const auto b = est::run_mahony<liekit::S3d>(d.rec, true, o);
+      const auto a = broad::run_mahony<liekit::SO3d>(d.rec, true, o);
+      const auto b = broad::run_mahony<liekit::S3d>(d.rec, true, o);
       double worst = 0;
       for (std::size_t i = 0; i < a.size(); ++i)
         worst = std::max(worst, a[i].angularDistance(b[i]));
@@ -423,24 +424,24 @@ fs::path broad_file(const std::string& stem) {
 }
 
 // Each trial is read once (a second under ASan).
-const est::ImuRecording* broad(const std::string& stem) {
+const est::ImuRecording* broad_trial(const std::string& stem) {
   static std::map<std::string, est::ImuRecording> cache;
   const fs::path path = broad_file(stem);
   if (!fs::exists(path)) return nullptr;
   auto it = cache.find(stem);
-  if (it == cache.end()) it = cache.emplace(stem, est::read_broad_csv(path.string())).first;
+  if (it == cache.end()) it = cache.emplace(stem, broad::read_csv(path.string())).first;
   return &it->second;
 }
 
-#define LIEKIT_BROAD_OR_SKIP(rec, stem)       \
-  const est::ImuRecording* rec = broad(stem); \
+#define LIEKIT_BROAD_OR_SKIP(rec, stem)             \
+  const est::ImuRecording* rec = broad_trial(stem); \
   if (!rec) GTEST_SKIP() << broad_file(stem) << " not present (BROAD data in ../shared)"
 
 const std::string kTrial01 = "01_undisturbed_slow_rotation_A";
 
 TEST(Broad, InitialStateMatchesTheReadme) {
   LIEKIT_BROAD_OR_SKIP(rec, kTrial01);
-  const Quaterniond q = est::quat_from_acc_mag_broad(rec->samples[0].acc, rec->samples[0].mag);
+  const Quaterniond q = broad::quat_from_acc_mag(rec->samples[0].acc, rec->samples[0].mag);
   // The README prints 12 digits: 1e-11.
   EXPECT_NEAR(q.w(), 0.723799406629, 1e-11);
   EXPECT_NEAR(q.x(), 0.02145036995, 1e-11);
@@ -469,7 +470,7 @@ void expect_spot_values(const est::ImuRecording& rec, double tol_9d, double tol_
   Options o;
   o.step = Options::Step::FirstOrder;
   for (const bool use_mag : {true, false}) {
-    const auto q = est::run_mahony<G>(rec, use_mag, o);
+    const auto q = broad::run_mahony<G>(rec, use_mag, o);
     for (int k = 0; k < 4; ++k) {
       const double* want = use_mag ? spot9[k] : spot6[k];
       const Quaterniond& got = q[static_cast<std::size_t>(rows[k])];
@@ -502,8 +503,8 @@ TEST_P(BroadPublished, RmseWithinOnePercent) {
   LIEKIT_BROAD_OR_SKIP(rec, p.stem);
   Options o;
   o.step = Options::Step::FirstOrder;
-  const est::AttitudeRmse nine = est::broad_rmse(*rec, est::run_mahony<liekit::S3d>(*rec, true, o));
-  const est::AttitudeRmse six = est::broad_rmse(*rec, est::run_mahony<liekit::S3d>(*rec, false, o));
+  const broad::AttitudeRmse nine = broad::rmse(*rec, broad::run_mahony<liekit::S3d>(*rec, true, o));
+  const broad::AttitudeRmse six = broad::rmse(*rec, broad::run_mahony<liekit::S3d>(*rec, false, o));
   EXPECT_NEAR(nine.total_deg, p.total, 0.01 * p.total);
   EXPECT_NEAR(nine.heading_deg, p.heading, 0.01 * p.heading);
   EXPECT_NEAR(nine.inclination_deg, p.inclination, 0.01 * p.inclination);
@@ -525,8 +526,8 @@ TEST(Broad, SO3AndS3AgreeOnTrial01) {
   for (const auto step : {Options::Step::Exact, Options::Step::FirstOrder}) {
     Options o;
     o.step = step;
-    const auto a = est::run_mahony<liekit::SO3d>(*rec, true, o);
-    const auto b = est::run_mahony<liekit::S3d>(*rec, true, o);
+    const auto a = broad::run_mahony<liekit::SO3d>(*rec, true, o);
+    const auto b = broad::run_mahony<liekit::S3d>(*rec, true, o);
     double worst = 0;
     for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, a[i].angularDistance(b[i]));
     EXPECT_LT(worst, 1e-9) << "step " << int(step);

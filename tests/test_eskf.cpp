@@ -1,12 +1,17 @@
-// estimation/eskf.hpp: the error transition against a numerical derivative, convergence,
-// bias recovery and covariance consistency (NEES) on synthetic motion, and the BROAD trials.
+// estimation/eskf.hpp: the error transition against a numerical derivative, the start from a
+// rest phase, convergence, bias recovery and covariance consistency (NEES) on synthetic motion,
+// and the BROAD trials (the recipe of benchmarks/broad/filters.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <random>
+#include <span>
+#include <stdexcept>
+#include <vector>
 
+#include "broad/filters.hpp"
 #include "liekit/estimation/eskf.hpp"
 #include "liekit/numerical_diff.hpp"
 
@@ -18,6 +23,7 @@ using liekit::estimation::AttitudeEskf;
 using liekit::estimation::EskfParams;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
+namespace broad = liekit::broad;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
@@ -67,6 +73,36 @@ TEST(Eskf, NonFiniteSamplesAreSkipped) {
   EXPECT_EQ(f.attitude().coeffs(), q.coeffs());
   EXPECT_EQ(f.covariance(), P);
   EXPECT_TRUE(f.update_acc(Vector3d(0.1, 0.2, 9.8)));  // and a good one is used
+}
+
+// The rest-phase start averages the samples before init_time (1 s) or before the first one
+// turning faster than init_rest_rate (0.05 rad/s), whichever comes first, and then starts as
+// the averages' overload does: the same sums in the same order, so the same state exactly.
+TEST(Eskf, InitializesFromTheRestPhaseOfASampleRun) {
+  using liekit::estimation::ImuSample;
+  const double dt = 0.1;
+  std::vector<ImuSample> samples;
+  for (int i = 0; i < 20; ++i) {
+    const double w = i < 6 ? 0.01 : 0.2;  // turning from the 7th sample on
+    samples.push_back({i * dt, Vector3d(w, -0.002 * i, 0.003), Vector3d(0.1, 0.02 * i, 9.8),
+                       Vector3d(0.3 * i, 15, -38), Eigen::Quaterniond::Identity(), false});
+  }
+  Vector3d acc = Vector3d::Zero(), gyr = acc, mag = acc;
+  for (int i = 0; i < 6; ++i) {
+    acc += samples[i].acc;
+    gyr += samples[i].gyr;
+    mag += samples[i].mag;
+  }
+  AttitudeEskf f, g;
+  EXPECT_EQ(f.initialize_at_rest(samples, dt), 6u);
+  g.initialize_at_rest(acc / 6.0, gyr / 6.0, mag / 6.0);
+  EXPECT_EQ(f.attitude().coeffs(), g.attitude().coeffs());
+  EXPECT_EQ(f.gyro_bias(), g.gyro_bias());
+  EXPECT_EQ(f.covariance(), g.covariance());
+  // At rest throughout: the first init_time = 1 s, 10 samples of 0.1 s.
+  for (ImuSample& s : samples) s.gyr.x() = 0.01;
+  EXPECT_EQ(f.initialize_at_rest(samples, dt), 10u);
+  EXPECT_THROW(f.initialize_at_rest(std::span<const ImuSample>(), dt), std::invalid_argument);
 }
 
 // The magnetometer gates: a repeated sample, a field 30 % too strong (gate 15 %), a dip 20 deg
@@ -220,9 +256,9 @@ TEST(Eskf, BroadTrials) {
   int better9 = 0, better6 = 0;
   for (const Trial& tr : kTrials) {
     SCOPED_TRACE(tr.file);
-    const auto rec = liekit::estimation::read_broad_csv((dir / tr.file).string());
-    const auto r9 = liekit::estimation::broad_rmse(rec, liekit::estimation::run_eskf(rec, true));
-    const auto r6 = liekit::estimation::broad_rmse(rec, liekit::estimation::run_eskf(rec, false));
+    const auto rec = broad::read_csv((dir / tr.file).string());
+    const auto r9 = broad::rmse(rec, broad::run_eskf(rec, true));
+    const auto r6 = broad::rmse(rec, broad::run_eskf(rec, false));
     std::printf(
         "%.2s  9D total %.3f heading %.3f inclination %.3f (best published %.3f) | "
         "6D inclination %.3f (Mahony 6D %.3f)\n",

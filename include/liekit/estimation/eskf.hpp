@@ -49,10 +49,11 @@
 #include <cstddef>
 #include <limits>
 #include <numbers>
-#include <vector>
+#include <span>
+#include <stdexcept>
 
 #include "../s3.hpp"
-#include "broad.hpp"
+#include "imu_data.hpp"
 
 namespace liekit::estimation {
 
@@ -151,6 +152,26 @@ class AttitudeEskf {
     P.bottomRightCorner<3, 3>().diagonal().setConstant(sq(p_.init_bias_sigma));
     initialize(S3d::from_quaternion(Eigen::Quaterniond(R)), gyr_mean, P, acc_mean.norm(),
                mag_mean.dot(north), mag_mean.dot(up));
+  }
+
+  // Starts from the rest phase at the head of samples (dt apart): the averages of the first
+  // init_time seconds, ended early by a sample turning faster than init_rest_rate (the first
+  // sample always counts).  Returns the number of samples averaged; throws
+  // std::invalid_argument on no samples.
+  std::size_t initialize_at_rest(std::span<const ImuSample> samples, double dt) {
+    if (samples.empty())
+      throw std::invalid_argument("AttitudeEskf::initialize_at_rest: no samples");
+    Vector3 acc = Vector3::Zero(), gyr = acc, mag = acc;
+    std::size_t n = 0;
+    for (const ImuSample& s : samples) {
+      if (n > 0 && (double(n) * dt >= p_.init_time || s.gyr.norm() > p_.init_rest_rate)) break;
+      acc += s.acc;
+      gyr += s.gyr;
+      mag += s.mag;
+      ++n;
+    }
+    initialize_at_rest(acc / double(n), gyr / double(n), mag / double(n));
+    return n;
   }
 
   // One gyro step of length dt: q <- q exp((omega - b) dt) and the covariance through the exact
@@ -280,37 +301,5 @@ class AttitudeEskf {
   Vector3 rate_ = Vector3::Zero();
   Vector3 last_mag_ = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());
 };
-
-// Runs the ESKF with the default parameters over a recording: initialized from the averages
-// of the first EskfParams::init_time seconds while the sensor rests (at least one sample),
-// then predict + updates on every sample.  Returns sensor -> ENU, one per sample, after that
-// sample's update.  use_mag = false is the 6D filter (heading then drifts; its initial value
-// still comes from the magnetometer, which makes no difference to inclination).
-inline std::vector<Eigen::Quaterniond> run_eskf(const ImuRecording& rec, bool use_mag,
-                                                const EskfParams& params = {}) {
-  std::vector<Eigen::Quaterniond> out;
-  out.reserve(rec.samples.size());
-  if (rec.samples.empty()) return out;
-  Eigen::Vector3d acc = Eigen::Vector3d::Zero(), gyr = acc, mag = acc;
-  std::size_t n = 0;
-  for (const ImuSample& s : rec.samples) {
-    if (n > 0 && (double(n) * rec.dt >= params.init_time || s.gyr.norm() > params.init_rest_rate))
-      break;
-    acc += s.acc;
-    gyr += s.gyr;
-    mag += s.mag;
-    ++n;
-  }
-  AttitudeEskf f(params);
-  f.initialize_at_rest(acc / double(n), gyr / double(n), mag / double(n));
-  for (std::size_t i = 0; i < rec.samples.size(); ++i) {
-    const ImuSample& s = rec.samples[i];
-    if (i > 0) f.predict(s.gyr, rec.dt);
-    f.update_acc(s.acc);
-    if (use_mag) f.update_mag(s.mag);
-    out.push_back(f.attitude().quaternion());
-  }
-  return out;
-}
 
 }  // namespace liekit::estimation

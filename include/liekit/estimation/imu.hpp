@@ -29,7 +29,7 @@
 #include "../se3.hpp"
 #include "../so3.hpp"
 #include "../spline/bspline.hpp"
-#include "broad.hpp"
+#include "imu_data.hpp"
 
 namespace liekit::estimation {
 
@@ -80,7 +80,7 @@ struct ImuSimulation {
 };
 
 // Samples the trajectory T_WI(t) every sim.dt over [t_min, t_max] and returns the readings with
-// the true attitude R_WI as truth (every sample flagged as movement), ready for broad_rmse.
+// the true attitude R_WI as truth (every sample flagged as movement), ready for a metric.
 inline ImuRecording simulate_imu(const spline::BSpline<3, SE3d>& trajectory,
                                  const ImuSimulation& sim, const std::string& name = "synthetic") {
   if (!(sim.dt > 0) || !std::isfinite(sim.dt))

@@ -34,13 +34,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
-#include <vector>
 
 #include "../s3.hpp"
 #include "../so3.hpp"
-#include "broad.hpp"
 
 namespace liekit::estimation {
 
@@ -194,33 +193,11 @@ class Mahony {
   Vec3 integral_ = Vec3::Zero();
 };
 
-// The BROAD recipe (../shared/data/broad/README.md): the authors' init quat_from_acc_mag_broad
-// on the first sample as the NWU state, one update per sample (9D with use_mag, else 6D) and
-// the estimate after each update mapped to ENU.  Throws std::invalid_argument (from the S3
-// factory) when the first sample gives no init (acc parallel to mag, or zero).
-template <RotationGroup G = S3d>
-std::vector<Eigen::Quaterniond> run_mahony(const ImuRecording& rec, bool use_mag,
-                                           const MahonyOptions& options = {}) {
-  using Scalar = typename G::Scalar;
-  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
-  std::vector<Eigen::Quaterniond> out;
-  out.reserve(rec.samples.size());
-  if (rec.samples.empty()) return out;
-  const ImuSample& first = rec.samples.front();
-  const Eigen::Quaterniond q0 = quat_from_acc_mag_broad(first.acc, first.mag);
-  Mahony<G> filter(options, G::from_quaternion(q0.cast<Scalar>()));
-  const Eigen::Quaterniond enu = enu_from_nwu();
-  const Scalar dt(rec.dt);
-  for (const ImuSample& s : rec.samples) {
-    const Vec3 gyr = s.gyr.cast<Scalar>(), acc = s.acc.cast<Scalar>();
-    if (use_mag) {
-      filter.update(gyr, acc, Vec3(s.mag.cast<Scalar>()), dt);
-    } else {
-      filter.update(gyr, acc, dt);
-    }
-    out.push_back(enu * filter.attitude().quaternion().template cast<double>());
-  }
-  return out;
+// The rotation NWU -> ENU, a yaw of +90 degrees: q_enu = enu_from_nwu() q_nwu takes the 9D
+// filter's North-West-Up attitude to East-North-Up (the frame of imu.hpp's simulation and of
+// BROAD's truth).
+inline Eigen::Quaterniond enu_from_nwu() {
+  return Eigen::Quaterniond(std::sqrt(0.5), 0, 0, std::sqrt(0.5));
 }
 
 }  // namespace liekit::estimation
