@@ -135,6 +135,96 @@ Jacobian whitening(const std::optional<Jacobian>& information, double sigma, con
   return llt.matrixU();
 }
 
+// The uniform knots of a fit: n control points, segment s on [t0 + s dt, t0 + (s + 1) dt].
+template <int K>
+struct UniformGrid {
+  double t0, dt;
+  int n;
+
+  double t_end() const { return t0 + (n - K) * dt; }
+  // The segment and u of t (the last segment holds t_end).
+  int locate(double t, double& u) const {
+    const int s = std::min(static_cast<int>(std::floor((t - t0) / dt)), n - K - 1);
+    u = (t - t0) / dt - s;
+    return s;
+  }
+};
+
+template <int K, class G>
+void check_fit_input(const std::vector<Sample<G>>& samples,
+                     const std::vector<VelocitySample<G>>& velocities, const UniformGrid<K>& grid,
+                     const FitOptions& options) {
+  using liekit::detail::require;
+  constexpr const char* where = "spline::fit_bspline";
+  const double t0 = grid.t0, dt = grid.dt, t_end = grid.t_end();
+  require(grid.n > K && std::isfinite(t0) && dt > 0 && std::isfinite(dt), where,
+          "needs more than K control points, finite t0 and dt > 0");
+  require(!samples.empty(), where, "no samples");
+  require(options.value_sigma > 0 && options.velocity_sigma > 0 && options.smoothness >= 0, where,
+          "sigmas must be > 0 and smoothness >= 0");
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    require(samples[k].t >= t0 && samples[k].t <= t_end, where, "sample ", k,
+            " at t = ", samples[k].t, " is outside [", t0, ", ", t_end, "]");
+  }
+  for (std::size_t k = 0; k < velocities.size(); ++k) {
+    require(velocities[k].t >= t0 && velocities[k].t <= t_end, where, "velocity sample ", k,
+            " is outside [", t0, ", ", t_end, "]");
+  }
+}
+
+// The start: the sample nearest to each Greville abscissa t0 + dt (i - (K - 1) / 2).
+template <int K, class G, class SampleG>
+std::vector<G> greville_start(const std::vector<Sample<SampleG>>& samples,
+                              const UniformGrid<K>& grid) {
+  std::vector<G> ctrl(static_cast<std::size_t>(grid.n));
+  for (int i = 0; i < grid.n; ++i) {
+    const double xi = grid.t0 + grid.dt * (i - 0.5 * (K - 1));
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < samples.size(); ++k) {
+      if (std::abs(samples[k].t - xi) < std::abs(samples[best].t - xi)) best = k;
+    }
+    ctrl[static_cast<std::size_t>(i)] = samples[best].value;
+  }
+  return ctrl;
+}
+
+// One SegmentResidual per value and velocity sample and, with smoothness, one per segment at its
+// midpoint; vars are the problem's indices of the control points.
+template <int K, class G, class SampleG>
+void add_fit_residuals(optim::Problem& problem, const std::vector<int>& vars,
+                       const UniformGrid<K>& grid, const std::vector<Sample<SampleG>>& samples,
+                       const std::vector<VelocitySample<SampleG>>& velocities,
+                       const FitOptions& options) {
+  using Residual = SegmentResidual<K, G>;
+  const double dt = grid.dt;
+  const auto window = [&](int s) {
+    return std::vector<int>(vars.begin() + s, vars.begin() + s + K + 1);
+  };
+  const typename G::Tangent zero = G::Tangent::Zero();
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    double u;
+    const int s = grid.locate(samples[k].t, u);
+    const auto L = whitening(samples[k].information, options.value_sigma, "sample", k);
+    problem.add_residual(std::make_unique<Residual>(0, u, dt, G(samples[k].value), zero, L),
+                         window(s));
+  }
+  for (std::size_t k = 0; k < velocities.size(); ++k) {
+    double u;
+    const int s = grid.locate(velocities[k].t, u);
+    const auto L =
+        whitening(velocities[k].information, options.velocity_sigma, "velocity sample", k);
+    problem.add_residual(
+        std::make_unique<Residual>(1, u, dt, G::Identity(), velocities[k].velocity, L), window(s));
+  }
+  if (options.smoothness > 0) {
+    const typename G::Jacobian L = G::Jacobian::Identity() * std::sqrt(options.smoothness * dt);
+    for (int s = 0; s < grid.n - K; ++s) {
+      problem.add_residual(std::make_unique<Residual>(2, 0.5, dt, G::Identity(), zero, L),
+                           window(s));
+    }
+  }
+}
+
 }  // namespace detail
 
 // Fits BSpline<K, G>(t0, dt, n control points) to the samples (all in [t0, t0 + (n - K) dt]).
@@ -146,68 +236,13 @@ FitResult<K, typename G_::Group> fit_bspline(
     const FitOptions& options = FitOptions(),
     const std::vector<VelocitySample<G_>>& velocities = {}) {
   using G = typename G_::Group;
-  using liekit::detail::require;
-  const int n = num_control_points;
-  require(n > K && std::isfinite(t0) && dt > 0 && std::isfinite(dt), "spline::fit_bspline",
-          "needs more than K control points, finite t0 and dt > 0");
-  require(!samples.empty(), "spline::fit_bspline", "no samples");
-  require(options.value_sigma > 0 && options.velocity_sigma > 0 && options.smoothness >= 0,
-          "spline::fit_bspline", "sigmas must be > 0 and smoothness >= 0");
-  const double t_end = t0 + (n - K) * dt;
-  // The segment and u of t (the last segment holds t_end).
-  auto locate = [&](double t, double& u) {
-    const int s = std::min(static_cast<int>(std::floor((t - t0) / dt)), n - K - 1);
-    u = (t - t0) / dt - s;
-    return s;
-  };
-  for (std::size_t k = 0; k < samples.size(); ++k) {
-    require(samples[k].t >= t0 && samples[k].t <= t_end, "spline::fit_bspline", "sample ", k,
-            " at t = ", samples[k].t, " is outside [", t0, ", ", t_end, "]");
-  }
-  for (std::size_t k = 0; k < velocities.size(); ++k) {
-    require(velocities[k].t >= t0 && velocities[k].t <= t_end, "spline::fit_bspline",
-            "velocity sample ", k, " is outside [", t0, ", ", t_end, "]");
-  }
-
-  // Start: the sample nearest to each Greville abscissa t0 + dt (i - (K - 1) / 2).
-  std::vector<G> ctrl(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    const double xi = t0 + dt * (i - 0.5 * (K - 1));
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < samples.size(); ++k) {
-      if (std::abs(samples[k].t - xi) < std::abs(samples[best].t - xi)) best = k;
-    }
-    ctrl[static_cast<std::size_t>(i)] = samples[best].value;
-  }
-
+  const detail::UniformGrid<K> grid{t0, dt, num_control_points};
+  detail::check_fit_input(samples, velocities, grid, options);
+  std::vector<G> ctrl = detail::greville_start<K, G>(samples, grid);
   optim::Problem problem;
   std::vector<int> vars;
   for (G& c : ctrl) vars.push_back(problem.add_variable(c).index);
-  auto window = [&](int s) { return std::vector<int>(vars.begin() + s, vars.begin() + s + K + 1); };
-  using Residual = detail::SegmentResidual<K, G>;
-  const typename G::Tangent zero = G::Tangent::Zero();
-  for (std::size_t k = 0; k < samples.size(); ++k) {
-    double u;
-    const int s = locate(samples[k].t, u);
-    const auto L = detail::whitening(samples[k].information, options.value_sigma, "sample", k);
-    problem.add_residual(std::make_unique<Residual>(0, u, dt, G(samples[k].value), zero, L),
-                         window(s));
-  }
-  for (std::size_t k = 0; k < velocities.size(); ++k) {
-    double u;
-    const int s = locate(velocities[k].t, u);
-    const auto L =
-        detail::whitening(velocities[k].information, options.velocity_sigma, "velocity sample", k);
-    problem.add_residual(
-        std::make_unique<Residual>(1, u, dt, G::Identity(), velocities[k].velocity, L), window(s));
-  }
-  if (options.smoothness > 0) {
-    const typename G::Jacobian L = G::Jacobian::Identity() * std::sqrt(options.smoothness * dt);
-    for (int s = 0; s < n - K; ++s) {
-      problem.add_residual(std::make_unique<Residual>(2, 0.5, dt, G::Identity(), zero, L),
-                           window(s));
-    }
-  }
+  detail::add_fit_residuals<K, G>(problem, vars, grid, samples, velocities, options);
   optim::SparseSummary summary = optim::solve_sparse(problem, options.solver);
   return {BSpline<K, G>(t0, dt, ctrl), std::move(summary)};
 }
