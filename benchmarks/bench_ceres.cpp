@@ -71,9 +71,8 @@ struct PoseGraphProblem {
     const auto& g = graph(which);
     blocks.resize(g.initial.size());
     for (std::size_t k = 0; k < blocks.size(); ++k) {
-      Block c = g.initial[k].coeffs();
-      liekit::detail::canonicalize_sign<SE3d>(c);  // the qw >= 0 representative Plus keeps
-      blocks[k] = c;
+      SE3d x = g.initial[k];
+      blocks[k] = x.canonicalize().coeffs();  // the qw >= 0 representative Plus keeps
     }
   }
 };

@@ -8,7 +8,11 @@
 #include <ceres/product_manifold.h>
 #include <gmock/gmock.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
+#include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "liekit/ceres.hpp"
@@ -30,31 +34,25 @@ using ceres::XMinusXIsZeroAt;
 using ceres::XPlusZeroIsXAt;
 using liekit::Bundle;
 using liekit::CeresManifold;
+using liekit::Rebind;
 
 // ---- the manifolds ------------------------------------------------------------------------
 template <class G>
 class Manifolds : public ::testing::Test {};
-// The sanitizer build (LIEKIT_TEST_LITE) runs a shorter list: memory and UB errors do not
-// depend on the group, and this file's instantiations dominate its compile time.
-#ifndef LIEKIT_TEST_LITE
-using CeresGroups =
-    ::testing::Types<liekit::U1d, liekit::SO2d, liekit::S3d, liekit::SO3d, liekit::SE2d,
-                     liekit::SE3d, liekit::R3d, Bundle<liekit::SE3d, liekit::R3d>,
-                     Bundle<liekit::SO2d, liekit::S3d>>;
-#else
-using CeresGroups = ::testing::Types<liekit::S3d, liekit::SO3d, liekit::SE2d, liekit::SE3d,
-                                     Bundle<liekit::SE3d, liekit::R3d>>;
-#endif
-TYPED_TEST_SUITE(Manifolds, CeresGroups, liekit_test::GroupNames);
+// Every group of the kit over double (Ceres parameter blocks are double).
+TYPED_TEST_SUITE(Manifolds, DoubleGroups, liekit_test::GroupNames);
+
+template <class G>
+constexpr bool kIsSE3 = std::is_same_v<typename G::Kernel, liekit::SE3Kernel<typename G::Scalar>>;
 
 // The smallest |qw| over the SE3 parts of x (1 when there are none).  Plus returns qw >= 0, so it
 // jumps where qw = 0; a numerical derivative of Plus within its step of that jump is meaningless.
 template <class G>
 double min_se3_qw(const G& x) {
   using K = typename G::Kernel;
-  if constexpr (liekit::detail::IsSE3Kernel<K>::value) {
+  if constexpr (kIsSE3<G>) {
     return std::abs(x.coeffs()(6));
-  } else if constexpr (liekit::detail::IsBundleKernel<K>::value) {
+  } else if constexpr (liekit::is_bundle_v<G>) {
     double m = 1;
     K::for_each_part([&](auto i) {
       using P = typename K::template Part<i()>;
@@ -69,9 +67,8 @@ double min_se3_qw(const G& x) {
 // Coefficients as Ceres keeps them: the representative Plus returns (SE3 with qw >= 0).
 template <class G>
 Vector block_of(const G& x) {
-  typename G::Coeffs c = x.coeffs();
-  liekit::detail::canonicalize_sign<G>(c);
-  return c;
+  typename G::Group c = x;
+  return c.canonicalize().coeffs();
 }
 
 // Ceres's EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD at x = exp(a) for every edge angle of the kit and
@@ -113,7 +110,7 @@ TYPED_TEST(Manifolds, PlusInPlaceAndSign) {
     EXPECT_EQ(out, in_place);
     EXPECT_TRUE(Eigen::Map<const G>(out.data()).isApprox(x.rplus(d), 1e-14));
     EXPECT_GE(min_se3_qw(G(Eigen::Map<const G>(out.data()))), 0.0);
-    if constexpr (liekit::detail::IsSE3Kernel<typename G::Kernel>::value) {
+    if constexpr (kIsSE3<G>) {
       EXPECT_GE(out(6), 0.0);
     }
   }
@@ -163,7 +160,24 @@ class Costs : public ::testing::Test {
     return L;
   }
 };
-using CostGroups = ::testing::Types<liekit::SE2d, liekit::SE3d, liekit::SO3d>;
+
+// The costs run on the kit's groups over double that are neither commutative nor a Bundle: on a
+// commutative group the relative residual is linear in the tangents (b - a - z) and a Bundle's is
+// its parts' side by side, so those would add compile time (each suite instantiates Jets and
+// Ceres's checkers) without a new case for the Jacobians.
+template <class G>
+constexpr bool kCostGroup = std::is_same_v<typename G::Scalar, double> && !G::Kernel::commutative &&
+                            !liekit::is_bundle_v<G>;
+template <class Tuple>
+struct CostTypes;
+template <class... G>
+struct CostTypes<std::tuple<G...>> {
+  template <class... Kept>
+  static ::testing::Types<Kept...> types(std::tuple<Kept...>);
+  using type = decltype(types(
+      std::tuple_cat(std::conditional_t<kCostGroup<G>, std::tuple<G>, std::tuple<>>{}...)));
+};
+using CostGroups = CostTypes<AllGroupsTuple>::type;
 TYPED_TEST_SUITE(Costs, CostGroups, liekit_test::GroupNames);
 
 // The local (tangent) Jacobian of block k: Ceres's chain rule, ambient * PlusJacobian.
@@ -245,9 +259,6 @@ TYPED_TEST(Costs, MatchAutodiff) {
 }
 
 // ---- TangentAutoDiffCost ------------------------------------------------------------------
-template <class G, class T>
-using Over = liekit::LieGroup<typename G::Kernel::template Rebind<T>>;
-
 // The relative-pose residual as a functor over groups, the form TangentAutoDiffCost takes.
 template <class G>
 struct RelativeOverGroups {
@@ -255,9 +266,9 @@ struct RelativeOverGroups {
   typename G::Jacobian L;
   bool fail = false;
   template <class T>
-  bool operator()(const Over<G, T>& xi, const Over<G, T>& xj, T* r) const {
+  bool operator()(const Rebind<G, T>& xi, const Rebind<G, T>& xj, T* r) const {
     if (fail) return false;
-    Eigen::Map<typename Over<G, T>::Tangent>{r} =
+    Eigen::Map<typename Rebind<G, T>::Tangent>{r} =
         L.template cast<T>() * (z_inv.template cast<T>() * xi.between(xj)).log();
     return true;
   }
@@ -342,8 +353,8 @@ TEST(TangentAutoDiff, FunctorFailureIsReported) {
 struct MixedResidual {
   Eigen::Vector3d z;
   template <class T>
-  bool operator()(const Over<liekit::SE3d, T>& x, const Over<liekit::R3d, T>& p,
-                  const Over<liekit::S3d, T>& q, const Over<liekit::SO2d, T>& a, T* r) const {
+  bool operator()(const Rebind<liekit::SE3d, T>& x, const Rebind<liekit::R3d, T>& p,
+                  const Rebind<liekit::S3d, T>& q, const Rebind<liekit::SO2d, T>& a, T* r) const {
     const Eigen::Matrix<T, 3, 1> y = q.act(x.inverse().act(p.coeffs()));
     Eigen::Map<Eigen::Matrix<T, 3, 1>>{r} = y * cos(a.log()(0)) - z.template cast<T>();
     return true;

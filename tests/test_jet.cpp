@@ -19,6 +19,7 @@
 
 #include "liekit/detail/numerics.hpp"
 #include "liekit/liekit.hpp"
+#include "test_kit.hpp"
 
 namespace {
 
@@ -26,10 +27,6 @@ using namespace liekit;  // the group aliases (SE3d, ...) read as in user code
 
 template <int N>
 using Jet = ceres::Jet<double, N>;
-
-// G over another scalar.
-template <class G, class T>
-using Rebound = liekit::LieGroup<typename G::Kernel::template Rebind<T>>;
 
 // ---- jets in and out -------------------------------------------------------------------------
 
@@ -84,58 +81,23 @@ constexpr double kAnalytic = 1e-12;
 
 // ---- samples -----------------------------------------------------------------------------
 
-// Where the rotation angle lives in the tangent (none for Rn).
-template <class K>
-struct RotationBlock {
-  static constexpr int offset = 0, dim = 0;
-};
-template <class S>
-struct RotationBlock<liekit::SO3Kernel<S>> {
-  static constexpr int offset = 0, dim = 3;
-};
-template <class S>
-struct RotationBlock<liekit::S3Kernel<S>> {
-  static constexpr int offset = 0, dim = 3;
-};
-template <class S>
-struct RotationBlock<liekit::SE3Kernel<S>> {
-  static constexpr int offset = 3, dim = 3;
-};
-template <class S>
-struct RotationBlock<liekit::SE2Kernel<S>> {
-  static constexpr int offset = 2, dim = 1;
-};
-template <class S>
-struct RotationBlock<liekit::SO2Kernel<S>> {
-  static constexpr int offset = 0, dim = 1;
-};
-template <class S>
-struct RotationBlock<liekit::U1Kernel<S>> {
-  static constexpr int offset = 0, dim = 1;
-};
-
-template <class T>
-constexpr bool kIsBundle = false;
-template <class... P>
-constexpr bool kIsBundle<liekit::LieGroup<liekit::BundleKernel<P...>>> = true;
-
 // A tangent vector whose rotation block has norm theta along a random axis, the other
 // components uniform in [-1, 1]; for Rn the whole vector has norm theta; for a bundle every
 // part gets the angle theta.
 template <class G, class Urbg>
 typename G::Tangent tangent_with_angle(Urbg& urbg, double theta) {
   typename G::Tangent a;
-  if constexpr (kIsBundle<G>) {
+  if constexpr (is_bundle_v<G>) {
     using K = typename G::Kernel;
     K::for_each_part([&](auto i) {
       using P = typename K::template Part<i()>;
       a.template segment<P::Dof>(K::dof_offset[i()]) = tangent_with_angle<P>(urbg, theta);
     });
   } else {
-    using Rot = RotationBlock<typename G::Kernel>;
+    constexpr TangentBlock rot = G::Kernel::rotation;  // size 0: none (Rn)
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int i = 0; i < G::Dof; ++i) a(i) = u(urbg);
-    constexpr int off = Rot::offset, dim = Rot::dim > 0 ? Rot::dim : G::Dof;
+    constexpr int off = rot.offset, dim = rot.size > 0 ? rot.size : G::Dof;
     std::normal_distribution<double> g(0.0, 1.0);
     Eigen::Matrix<double, dim, 1> axis;
     do {
@@ -202,19 +164,13 @@ class JetTest : public ::testing::Test {
  public:
   static constexpr int kDof = G::Dof, kPointDim = G::PointDim;
   using J = Jet<kDof>;
-  using GJ = Rebound<G, J>;  // G over jets in the tangent directions
+  using GJ = Rebind<G, J>;  // G over jets in the tangent directions
   using JP = Jet<kPointDim>;
-  using GP = Rebound<G, JP>;  // G over jets in the point directions
+  using GP = Rebind<G, JP>;  // G over jets in the point directions
 };
-// The sanitizer build (LIEKIT_TEST_LITE) runs a shorter list: memory and UB errors do not
-// depend on the group, and this file's instantiations dominate its compile time.
-#ifndef LIEKIT_TEST_LITE
-using Groups =
-    ::testing::Types<SO3d, S3d, SE3d, SE2d, SO2d, U1d, R3d, Bundle<SE3d, R3d>, Bundle<S3d, SE2d>>;
-#else
-using Groups = ::testing::Types<SO3d, S3d, SE3d, SE2d, Bundle<SE3d, R3d>>;
-#endif
-TYPED_TEST_SUITE(JetTest, Groups);
+// The kit's groups over double: the derivatives are ceres::Jet<double, N>, whose Jacobians are
+// compared with the analytic ones of the double group.
+TYPED_TEST_SUITE(JetTest, liekit_test::DoubleGroups);
 
 // d/da [(x (+) a) (-) y] at a = 0 is J_x of rminus; d/da [x (-) (y (+) a)] is J_y.
 TYPED_TEST(JetTest, RminusMatchesAnalyticJacobians) {
@@ -335,7 +291,7 @@ TYPED_TEST(JetTest, CastToJet) {
   for (int n = 0; n < 10; ++n) {
     const G x = G::Random(urbg);
     const auto xj = x.template cast<J6>();
-    static_assert(std::is_same_v<std::remove_cvref_t<decltype(xj)>, Rebound<G, J6>>);
+    static_assert(std::is_same_v<std::remove_cvref_t<decltype(xj)>, Rebind<G, J6>>);
     for (int i = 0; i < G::RepSize; ++i) {
       EXPECT_EQ(xj.coeffs()(i).a, x.coeffs()(i));
       EXPECT_TRUE(xj.coeffs()(i).v.isZero(0.0));
@@ -344,7 +300,7 @@ TYPED_TEST(JetTest, CastToJet) {
     EXPECT_TRUE(Near(value(xj.log()), x.log(), 1e-15));
     EXPECT_TRUE(Near(derivative(xj.log()), Eigen::Matrix<double, G::Dof, 6>::Zero(), 0.0));
     // and a Map over jets works like one over doubles
-    const Eigen::Map<const Rebound<G, J6>> mj(xj.data());
+    const Eigen::Map<const Rebind<G, J6>> mj(xj.data());
     EXPECT_TRUE(Near(value(mj.inverse().log()), x.inverse().log(), 1e-15));
   }
 }

@@ -1,4 +1,5 @@
-// Tests of dynamics.hpp / dynamics_jet.hpp: linearization about a nominal trajectory (notes 6.1).
+// Tests of dynamics.hpp / ceres/linearization.hpp: linearization about a nominal trajectory
+// (notes 6.1).
 //
 // Three systems: a unicycle on SE2, a heavy rigid body (attitude and body rate, torque input) on
 // Bundle<SO3, R3>, and an SE3 kinematic system with a world-frame velocity input.  Each provides
@@ -15,8 +16,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "liekit/ceres/linearization.hpp"
 #include "liekit/dynamics.hpp"
-#include "liekit/dynamics_jet.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/ode.hpp"
 #include "test_kit.hpp"

@@ -10,9 +10,9 @@
 #include <random>
 #include <vector>
 
+#include "liekit/ceres.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
-#include "liekit/optim/ceres_residual.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/marginalization.hpp"
 #include "liekit/optim/problem.hpp"
@@ -369,7 +369,7 @@ TEST(Marginalization, PoseGraphSE3Local) {
   pose_graph_case<SE3d>(true);
 }
 
-// The prior is an ordinary block for Ceres too (optim/ceres_residual.hpp): a pose graph with
+// The prior is an ordinary block for Ceres too (ceres/residual.hpp): a pose graph with
 // poses marginalized, solved by Ceres with liekit::CeresManifold, lands where liekit's own
 // solver does.
 TEST(Marginalization, PriorWorksInCeres) {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "liekit/ceres.hpp"
-#include "liekit/optim/ceres_residual.hpp"
+#include "liekit/ceres/residual.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/g2o.hpp"

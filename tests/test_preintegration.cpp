@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "liekit/ceres.hpp"
+#include "liekit/ceres/residual.hpp"
 #include "liekit/estimation/preintegration.hpp"
-#include "liekit/optim/ceres_residual.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "test_kit.hpp"
 

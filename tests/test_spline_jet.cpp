@@ -18,8 +18,7 @@
 
 namespace {
 
-template <class G, class T>
-using Rebind = liekit::LieGroup<typename G::Kernel::template Rebind<T>>;
+using liekit::Rebind;
 
 template <int K_, class G_>
 struct Case {

@@ -32,8 +32,8 @@
 //                                                analytic: J_x = d^r f_X, J_u = d f / du, each
 //                                                written only when its pointer is not null
 // linearize() uses the analytic form when f has it, central differences on the manifold
-// (numerical_diff.hpp) otherwise; dynamics_jet.hpp adds linearize_autodiff for an f written
-// generically in the scalar (a template or generic lambda), by ceres::Jet.
+// (numerical_diff.hpp) otherwise; ceres/linearization.hpp adds linearize_autodiff for an f
+// written generically in the scalar (a template or generic lambda), by ceres::Jet.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,15 +1,15 @@
-// Ready-made residual blocks for optim::Problem with analytic right Jacobians (the same
-// residuals as liekit/ceres.hpp's RelativePoseCost and AbsolutePoseCost).
+// Ready-made residual blocks for optim::Problem with analytic right Jacobians: thin adaptors
+// over the pose residuals of liekit/pose_residuals.hpp (which liekit/ceres/costs.hpp adapts to
+// Ceres as RelativePoseCost and AbsolutePoseCost).
 //
 //   RelativePose<G>(Z, L):  r = L log(Z^-1 X_a^-1 X_b)    odometry, loop closures
 //   AbsolutePose<G>(Z, L):  r = L log(Z^-1 X)             priors, GPS-like fixes
 //
-// Z is the measurement and L a square-root information matrix (L^T L = Sigma^-1, (17.8)).  With
-// e = log(Z^-1 X_a^-1 X_b) the right Jacobians are L dr_expinv(e) for X_b and
-// -L dr_expinv(e) Ad((X_a^-1 X_b)^-1) for X_a (reference notes (5.42) and the Jacobians of
-// inverse and composition, 5.5).
+// Z is the measurement and L a square-root information matrix (L^T L = Sigma^-1, (17.8)); the
+// Jacobians are derived in pose_residuals.hpp.
 #pragma once
 
+#include "../pose_residuals.hpp"
 #include "problem.hpp"
 
 namespace liekit::optim {
@@ -21,22 +21,14 @@ struct RelativePose {
   using Residual = Eigen::Matrix<double, G::Dof, 1>;
 
   explicit RelativePose(const G& measurement, const Jacobian& L = Jacobian::Identity())
-      : z_inv(measurement.inverse()), sqrt_information(L) {}
+      : error(measurement, L) {}
 
   bool operator()(const G& a, const G& b, Residual& r, Jacobian* Ja, Jacobian* Jb) const {
-    const G ab = a.between(b);
-    Jacobian J_log;
-    r = sqrt_information * (z_inv * ab).log(Ja || Jb ? &J_log : nullptr);
-    if (Ja || Jb) {
-      const Jacobian LJ = sqrt_information * J_log;
-      if (Ja) *Ja = -LJ * ab.inverse().Ad();
-      if (Jb) *Jb = LJ;
-    }
+    r = error(a, b, Ja, Jb);
     return true;
   }
 
-  G z_inv;
-  Jacobian sqrt_information;
+  RelativePoseError<G> error;
 };
 
 template <LieGroupType G_>
@@ -46,17 +38,14 @@ struct AbsolutePose {
   using Residual = Eigen::Matrix<double, G::Dof, 1>;
 
   explicit AbsolutePose(const G& measurement, const Jacobian& L = Jacobian::Identity())
-      : z_inv(measurement.inverse()), sqrt_information(L) {}
+      : error(measurement, L) {}
 
   bool operator()(const G& x, Residual& r, Jacobian* J) const {
-    Jacobian J_log;
-    r = sqrt_information * (z_inv * x).log(J ? &J_log : nullptr);
-    if (J) *J = sqrt_information * J_log;
+    r = error(x, J);
     return true;
   }
 
-  G z_inv;
-  Jacobian sqrt_information;
+  AbsolutePoseError<G> error;
 };
 
 // problem.add_analytic_residual<G::Dof>(RelativePose<G>(z, L), a, b), spelled shorter.

@@ -1,5 +1,5 @@
-// linearize_autodiff: A, B, E of (6.11) by forward-mode automatic differentiation with
-// ceres::Jet (see dynamics.hpp for the formulas and the erratum of (6.12)).
+// linearize_autodiff (component `ceres`): A, B, E of (6.11) by forward-mode automatic
+// differentiation with ceres::Jet (see dynamics.hpp for the formulas and the erratum of (6.12)).
 //
 // f must be generic in the scalar, e.g. a generic lambda
 //   [](double t, const auto& X, const auto& u) { ... return Tangent; }
@@ -11,7 +11,9 @@
 
 #include <ceres/jet.h>
 
-#include "dynamics.hpp"
+#include <type_traits>
+
+#include "../dynamics.hpp"
 
 namespace liekit {
 
@@ -25,7 +27,7 @@ Linearization<typename X::Group, NU> linearize_autodiff(
                 "linearize_autodiff takes a group over double or float");
   constexpr int n = G::Dof;
   using J = ceres::Jet<S, n + NU>;
-  using GJ = LieGroup<typename G::Kernel::template Rebind<J>>;
+  using GJ = Rebind<G, J>;
   using TJ = typename GJ::Tangent;
   using UJ = Eigen::Matrix<J, NU, 1>;
 

@@ -1,7 +1,7 @@
 // Any optim::ResidualFunction (a marginalization prior, a posegraph factor) as a Ceres cost
 // function, so the same block serves both solvers, and a whole optim::Problem copied into a
 // ceres::Problem (same variables in place, same blocks, losses as ceres::LossFunction).  Needs
-// the `ceres` and `optim` components.
+// the `ceres` and `optim` components (the Ceres layer's adaptor of optim's types).
 //
 //   ceres_problem.AddResidualBlock(new liekit::optim::CeresResidual(m.prior, {&manifold_se3, ...}),
 //                                  nullptr, blocks...);
@@ -9,7 +9,8 @@
 //
 // The function gives right Jacobians J_r (tangent); Ceres wants them in the ambient coefficients
 // and multiplies by PlusJacobian, so the block returns J_r * MinusJacobian(x), which Ceres maps
-// back to J_r exactly (MinusJacobian * PlusJacobian = I for liekit::CeresManifold).
+// back to J_r exactly (MinusJacobian * PlusJacobian = I for liekit::CeresManifold; see
+// detail::write_jacobian in ceres/manifold.hpp).
 #pragma once
 
 #include <ceres/cost_function.h>
@@ -17,11 +18,11 @@
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 
+#include <Eigen/Core>
 #include <memory>
 #include <vector>
 
-#include "../ceres.hpp"
-#include "problem.hpp"
+#include "../optim/problem.hpp"
 
 namespace liekit::optim {
 
