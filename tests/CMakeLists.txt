@@ -88,11 +88,12 @@ liekit_add_test_if_present(test_gaussian)
 
 # --- optim (dense Levenberg-Marquardt: Eigen only) ----------------------------------
 liekit_add_test_if_present(test_lm_dense)
+# The ADMM QP (optim/qp.hpp, the MPC's solver)
+liekit_add_test_if_present(test_qp LIBRARIES liekit::optim)
 # B-spline fitting (spline/fit.hpp) solves with the sparse LM
 liekit_add_test_if_present(test_spline_fit LIBRARIES liekit::spline)
 liekit_add_test_if_present(test_bezier LIBRARIES liekit::spline)
-# Control: the ADMM QP, the system models, geometric PD and attitude controllers, MPC
-liekit_add_test_if_present(test_qp LIBRARIES liekit::control)
+# Control: the system models, geometric PD and attitude controllers, MPC
 liekit_add_test_if_present(test_control_models LIBRARIES liekit::control)
 liekit_add_test_if_present(test_pd_control LIBRARIES liekit::control)
 liekit_add_test_if_present(test_attitude_control LIBRARIES liekit::control)

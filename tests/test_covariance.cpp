@@ -21,6 +21,7 @@
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 #include "liekit/optim/covariance.hpp"
+#include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/problem.hpp"
 

@@ -626,10 +626,10 @@ TEST(LmDenseKernels, QrsolvSolvesTheDampedNormalEquations) {
   const MatrixXd J = sample_jacobian();
   const VectorXd r = sample_residual();
   const VectorXd d = VectorXd::LinSpaced(4, 0.5, 2.0);
-  const auto qr = liekit::optim::lm_detail::factorize(J, r);
+  const auto qr = liekit::optim::detail::factorize(J, r);
   VectorXd x;
   MatrixXd S;
-  liekit::optim::lm_detail::qrsolv(qr, d, x, S);
+  liekit::optim::detail::qrsolv(qr, d, x, S);
   // x minimises |J x - r|^2 + |diag(d) x|^2: (J^T J + diag(d)^2) x = J^T r.
   const MatrixXd A = J.transpose() * J + MatrixXd(d.cwiseAbs2().asDiagonal());
   EXPECT_LT((A * x - J.transpose() * r).norm(), 1e-12 * A.norm() * x.norm());
@@ -643,12 +643,12 @@ TEST(LmDenseKernels, QrsolvOnARankDeficientMatrixStaysFinite) {
   MatrixXd J = sample_jacobian();
   J.col(3) = J.col(1);  // exactly dependent columns
   const VectorXd r = sample_residual();
-  const auto qr = liekit::optim::lm_detail::factorize(J, r);
+  const auto qr = liekit::optim::detail::factorize(J, r);
   VectorXd x;
   MatrixXd S;
-  liekit::optim::lm_detail::qrsolv(qr, VectorXd::Zero(4), x, S);  // no damping: singular S
+  liekit::optim::detail::qrsolv(qr, VectorXd::Zero(4), x, S);  // no damping: singular S
   EXPECT_TRUE(x.allFinite());
-  liekit::optim::lm_detail::qrsolv(qr, VectorXd::Constant(4, 1e-3), x, S);
+  liekit::optim::detail::qrsolv(qr, VectorXd::Constant(4, 1e-3), x, S);
   const MatrixXd A = J.transpose() * J + 1e-6 * MatrixXd::Identity(4, 4);
   EXPECT_LT((A * x - J.transpose() * r).norm(), 1e-9 * A.norm() * x.norm());
 }
@@ -659,14 +659,14 @@ TEST(LmDenseKernels, LmparHitsTheTrustRegionBoundary) {
   const MatrixXd J = sample_jacobian();
   const VectorXd r = sample_residual();
   const VectorXd D = J.colwise().norm().transpose();
-  const auto qr = liekit::optim::lm_detail::factorize(J, r);
+  const auto qr = liekit::optim::detail::factorize(J, r);
   const VectorXd x_gn = J.colPivHouseholderQr().solve(r);
   const double gn_norm = D.cwiseProduct(x_gn).norm();
   for (double fraction : {1e-4, 1e-2, 0.3, 0.95, 1.05, 3.0, 1e3}) {
     const double delta = fraction * gn_norm;
     for (double par0 : {0.0, 1e-6, 1.0, 1e6}) {
       VectorXd x;
-      const double par = liekit::optim::lm_detail::lmpar(qr, D, delta, par0, x);
+      const double par = liekit::optim::detail::lmpar(qr, D, delta, par0, x);
       const double dxnorm = D.cwiseProduct(x).norm();
       ASSERT_TRUE(x.allFinite());
       ASSERT_GE(par, 0.0);

@@ -7,9 +7,11 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "liekit/liekit.hpp"
+#include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
@@ -144,6 +146,23 @@ TEST(LmSparse, BackendsAndOrderingsAgree) {
   }
 }
 
+// The default backend, Auto, is CHOLMOD exactly when the program has it: built with
+// LIEKIT_HAS_CHOLMOD (test_lm_sparse), every includer of the solvers registers it; built
+// without (test_lm_sparse_eigen), nothing does.
+TEST(LmSparse, AutoRunsCholmodWhenTheBuildHasIt) {
+#if defined(LIEKIT_HAS_CHOLMOD) && LIEKIT_HAS_CHOLMOD
+  EXPECT_TRUE(optim::has_cholmod());
+#else
+  EXPECT_FALSE(optim::has_cholmod());
+#endif
+  EXPECT_EQ(optim::SparseOptions().linear_solver, Solver::Auto);
+  PoseGraph<SE2d> pg(graph<SE2d>(20, 3), true);
+  const optim::SparseSummary s = optim::solve_sparse(pg.problem);
+  ASSERT_TRUE(s.converged()) << s.message;
+  const std::string expected = optim::has_cholmod() ? "CHOLMOD" : "Eigen SimplicialLDLT";
+  EXPECT_EQ(s.linear_solver.rfind(expected, 0), 0u) << s.linear_solver;
+}
+
 // The backends on their own: solves against a dense LLT, and detection of matrices that are not
 // positive definite (an LDL^T of an indefinite matrix can exist; it must still be refused).
 TEST(LmSparse, CholeskyBackendsSolveAndRefuseIndefiniteMatrices) {
@@ -190,7 +209,7 @@ TEST(LmSparse, CholeskyBackendsSolveAndRefuseIndefiniteMatrices) {
   std::vector<double> val_indefinite;
   upper(A_indefinite, p, idx, val_indefinite);
   for (const Variant& v : variants) {
-    const auto chol = optim::sparse_detail::make_cholesky(v.solver, v.ordering, v.factorization);
+    const auto chol = optim::detail::make_cholesky(v.solver, v.ordering, v.factorization);
     SCOPED_TRACE(chol->name());
     ASSERT_TRUE(chol->analyze(n, p.data(), idx.data()));
     ASSERT_TRUE(chol->factorize(val.data()));
@@ -321,7 +340,7 @@ TEST(LmSparse, IterationCapAndOptionChecks) {
     bad = optim::SparseOptions();
     bad.linear_solver = Solver::Cholmod;
     EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
-    EXPECT_EQ(optim::SparseOptions().linear_solver, Solver::EigenLDLT);
+    EXPECT_EQ(optim::SparseOptions().linear_solver, Solver::Auto);
   }
   optim::Problem empty;
   EXPECT_THROW(optim::solve_sparse(empty), std::invalid_argument);

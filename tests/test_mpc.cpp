@@ -247,7 +247,7 @@ TEST(Mpc, TimeBudgetStopsTheSqp) {
   EXPECT_TRUE(u.allFinite());
   EXPECT_EQ(mpc.info().sqp_iterations, 1);
   EXPECT_EQ(mpc.info().status, MpcStatus::NotConverged) << to_string(mpc.info().status);
-  EXPECT_EQ(mpc.info().qp_status, QpStatus::TimeLimit) << to_string(mpc.info().qp_status);
+  EXPECT_EQ(mpc.info().qp_status, optim::QpStatus::TimeLimit) << to_string(mpc.info().qp_status);
 }
 
 // Warm starts: along a closed loop each solve, started from the shifted previous plan and duals,

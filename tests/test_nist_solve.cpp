@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "liekit/ceres/problem_autodiff.hpp"
+#include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/problem.hpp"
 #include "liekit/rn.hpp"

@@ -32,6 +32,7 @@
 #include "liekit/ceres/problem_autodiff.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
+#include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/problem.hpp"
 

@@ -8,6 +8,7 @@
 #include "liekit/ceres/problem_autodiff.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
+#include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/problem.hpp"
 #include "liekit/optim/residuals.hpp"
 

@@ -1,4 +1,4 @@
-// Tests of control/qp.hpp: the ADMM QP against a dense primal active-set solver, a dense KKT solve
+// Tests of optim/qp.hpp: the ADMM QP against a dense primal active-set solver, a dense KKT solve
 // and known solutions; infeasibility certificates; invalid input; updates and warm starts.
 
 // Eigen's asserts count failures here, in Release too, so that a heap allocation while
@@ -13,7 +13,7 @@ inline int g_eigen_asserts = 0;
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <liekit/control/qp.hpp>
+#include <liekit/optim/qp.hpp>
 #include <limits>
 #include <random>
 #include <vector>
@@ -22,10 +22,10 @@ namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-using liekit::control::QpInfo;
-using liekit::control::QpSettings;
-using liekit::control::QpSolver;
-using liekit::control::QpStatus;
+using liekit::optim::QpInfo;
+using liekit::optim::QpSettings;
+using liekit::optim::QpSolver;
+using liekit::optim::QpStatus;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct DenseQp {

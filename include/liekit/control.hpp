@@ -5,13 +5,11 @@
 //   control/pd.hpp         geometric PD tracking on any group (15.1)
 //   control/attitude.hpp   Lee's and the direction-driven attitude controllers on SO3 (15.2-15.5)
 //   control/quadrotor.hpp  Lee's geometric quadrotor controller with its position loop
-//   control/qp.hpp         an ADMM QP solver (OSQP's method) on Eigen sparse matrices
-//   control/mpc.hpp        model-predictive control on groups by SQP (15.8)
+//   control/mpc.hpp        model-predictive control on groups by SQP (15.8), on optim/qp.hpp
 #pragma once
 
 #include "control/attitude.hpp"
 #include "control/models.hpp"
 #include "control/mpc.hpp"
 #include "control/pd.hpp"
-#include "control/qp.hpp"
 #include "control/quadrotor.hpp"

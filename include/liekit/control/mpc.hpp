@@ -17,7 +17,7 @@
 //     (15.51) takes dr_expinv(e_k) = I, the BCH approximation for small e_k; the Jacobian keeps the
 //     model exact to first order when the nominal is far from the reference;
 //  4. solve the QP in (du_0..du_{N-1}, a_1..a_N): equality rows for the dynamics, the bounds and
-//     the rows above (control/qp.hpp, an ADMM solver whose factorization is refactored in place:
+//     the rows above (optim/qp.hpp, an ADMM solver whose factorization is refactored in place:
 //     the sparsity pattern never changes);
 //  5. u_l += du, until max|du| <= sqp_tolerance, max_sqp_iterations, or the time budget.
 // Warm start: the next call shifts the previous plan by the number of steps elapsed (repeating its
@@ -42,7 +42,7 @@
 
 #include "../dynamics.hpp"
 #include "../ode.hpp"
-#include "qp.hpp"
+#include "../optim/qp.hpp"
 
 namespace liekit::control {
 
@@ -91,12 +91,12 @@ struct MpcSettings {
   int max_sqp_iterations = 5;
   double sqp_tolerance = 1e-6;  // on max |du|
   double time_budget = 0;       // seconds per solve(), 0 = none
-  QpSettings qp;
+  optim::QpSettings qp;
 };
 
 struct MpcInfo {
   MpcStatus status = MpcStatus::InvalidInput;
-  QpStatus qp_status = QpStatus::InvalidInput;  // of the last QP solved
+  optim::QpStatus qp_status = optim::QpStatus::InvalidInput;  // of the last QP solved
   int sqp_iterations = 0;
   int qp_iterations = 0;  // ADMM iterations, summed over the SQP iterations
   double step_norm = 0;   // max |du| of the last SQP iteration
@@ -178,8 +178,8 @@ class Mpc {
   // The SQP.
   using Clock = std::chrono::steady_clock;
   enum class SqpNext { Iterate, Finish, Abort };  // Abort: a failed QP, the plan stays as it was
-  bool qp_settings(Clock::time_point start, int it, QpSettings& qs) const;
-  QpStatus load_qp(const QpSettings& qs);
+  bool qp_settings(Clock::time_point start, int it, optim::QpSettings& qs) const;
+  optim::QpStatus load_qp(const optim::QpSettings& qs);
   double apply_step();
   SqpNext sqp_iteration(double t, const G& x0, std::span<const G> x_ref,
                         std::span<const Input> u_ref, Clock::time_point start, int it);
@@ -190,7 +190,7 @@ class Mpc {
   std::vector<G> x_;      // its rollout X_l,0..N
   double t_plan_ = std::numeric_limits<double>::quiet_NaN();
   bool weights_ok_ = false;
-  QpSolver qp_;
+  optim::QpSolver qp_;
   bool qp_ready_ = false;
   SpMat P_, A_;
   Eigen::VectorXd q_, l_, u_bound_;
@@ -359,7 +359,7 @@ void Mpc<Model>::assemble_qp() {
 // The QP settings of iteration it with what is left of the time budget; false when the budget
 // is spent (never before the first iteration, so every solve() takes one SQP step).
 template <class Model>
-bool Mpc<Model>::qp_settings(Clock::time_point start, int it, QpSettings& qs) const {
+bool Mpc<Model>::qp_settings(Clock::time_point start, int it, optim::QpSettings& qs) const {
   qs = s_.qp;
   if (s_.time_budget <= 0) return true;
   const double left = s_.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
@@ -371,15 +371,15 @@ bool Mpc<Model>::qp_settings(Clock::time_point start, int it, QpSettings& qs) co
 // Hands the QP just built to the solver: set up once, later updated in place (the sparsity
 // pattern never changes) and warm-started from the previous duals.
 template <class Model>
-QpStatus Mpc<Model>::load_qp(const QpSettings& qs) {
+optim::QpStatus Mpc<Model>::load_qp(const optim::QpSettings& qs) {
   if (!qp_ready_) {
-    const QpStatus st = qp_.setup(P_, q_, A_, l_, u_bound_, qs);
-    qp_ready_ = st != QpStatus::InvalidInput;
+    const optim::QpStatus st = qp_.setup(P_, q_, A_, l_, u_bound_, qs);
+    qp_ready_ = st != optim::QpStatus::InvalidInput;
     return st;
   }
-  QpStatus st = qp_.update_settings(qs);
-  if (st != QpStatus::InvalidInput) st = qp_.update_matrices(P_, A_);
-  if (st != QpStatus::InvalidInput) st = qp_.update_vectors(q_, l_, u_bound_);
+  optim::QpStatus st = qp_.update_settings(qs);
+  if (st != optim::QpStatus::InvalidInput) st = qp_.update_matrices(P_, A_);
+  if (st != optim::QpStatus::InvalidInput) st = qp_.update_vectors(q_, l_, u_bound_);
   qp_.warm_start(Eigen::VectorXd::Zero(n_var()), qp_.y());
   return st;
 }
@@ -403,30 +403,31 @@ auto Mpc<Model>::sqp_iteration(double t, const G& x0, std::span<const G> x_ref,
     -> SqpNext {
   rollout(t, x0);
   build_qp(t, x_ref, u_ref);
-  QpSettings qs;
+  optim::QpSettings qs;
   if (!qp_settings(start, it, qs)) return SqpNext::Finish;
-  if (const QpStatus st = load_qp(qs); st == QpStatus::InvalidInput) {
+  if (const optim::QpStatus st = load_qp(qs); st == optim::QpStatus::InvalidInput) {
     info_.status = MpcStatus::QpFailed;
     info_.qp_status = st;
     return SqpNext::Abort;
   }
-  const QpInfo& qi = qp_.solve();
+  const optim::QpInfo& qi = qp_.solve();
   info_.qp_status = qi.status;
   info_.qp_iterations += qi.iterations;
   info_.sqp_iterations = it + 1;
-  if (qi.status == QpStatus::PrimalInfeasible) {
+  if (qi.status == optim::QpStatus::PrimalInfeasible) {
     info_.status = MpcStatus::Infeasible;
     return SqpNext::Abort;
   }
-  const bool usable = qi.status == QpStatus::Solved ||
-                      ((qi.status == QpStatus::MaxIterations || qi.status == QpStatus::TimeLimit) &&
-                       qp_.x().allFinite());
+  const bool usable =
+      qi.status == optim::QpStatus::Solved ||
+      ((qi.status == optim::QpStatus::MaxIterations || qi.status == optim::QpStatus::TimeLimit) &&
+       qp_.x().allFinite());
   if (!usable) {
     info_.status = MpcStatus::QpFailed;
     return SqpNext::Abort;
   }
   info_.step_norm = apply_step();
-  if (qi.status == QpStatus::Solved && info_.step_norm <= s_.sqp_tolerance) {
+  if (qi.status == optim::QpStatus::Solved && info_.step_norm <= s_.sqp_tolerance) {
     info_.status = MpcStatus::Solved;
     return SqpNext::Finish;
   }

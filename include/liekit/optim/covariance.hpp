@@ -25,8 +25,12 @@
 #include <utility>
 #include <vector>
 
-#include "lm_sparse.hpp"
+#include "../detail/checks.hpp"
+#include "evaluator.hpp"
+#include "normal_equations.hpp"
+#include "options.hpp"
 #include "problem.hpp"
+#include "sparse_cholesky.hpp"
 
 namespace liekit::optim {
 
@@ -34,18 +38,14 @@ struct CovarianceOptions {
   enum class Method { Dense, Sparse };
   Method method = Method::Sparse;
   double min_reciprocal_condition_number = 1e-14;
-  bool pseudo_inverse = false;  // Dense only
-  SparseLinearSolver linear_solver =
-      has_cholmod() ? SparseLinearSolver::Cholmod : SparseLinearSolver::EigenLDLT;
+  bool pseudo_inverse = false;                                  // Dense only
+  SparseLinearSolver linear_solver = SparseLinearSolver::Auto;  // as SparseOptions
   SparseOrdering ordering = SparseOrdering::Amd;
 };
 
-// A template on an unused int behind the alias Covariance, compiled only where used (see
-// problem.hpp).
-template <int = 0>
-class CovarianceT {
+class Covariance {
  public:
-  explicit CovarianceT(CovarianceOptions options = CovarianceOptions()) : options_(options) {}
+  explicit Covariance(CovarianceOptions options = CovarianceOptions()) : options_(options) {}
 
   // The blocks Cov(x_a, x_b) for the given pairs of variable indices, at the callers' current
   // values.  False (with message()) when the residuals cannot be evaluated or are not finite,
@@ -131,14 +131,14 @@ class CovarianceT {
   }
 
   bool compute_sparse(Evaluator& e, const std::vector<std::pair<int, int>>& pairs) {
-    sparse_detail::NormalEquationsT<> normal(e);
+    detail::NormalEquations normal(e);
     Eigen::VectorXd r;
     if (!normal.assemble(e, e.gather(), r)) return fail("a residual failed");
     if (!r.allFinite() || !normal.gradient().allFinite()) {
       return fail("non-finite residual or Jacobian");
     }
-    const auto cholesky = sparse_detail::make_cholesky(options_.linear_solver, options_.ordering,
-                                                       CholmodFactorization::Auto);
+    const auto cholesky = detail::make_cholesky(options_.linear_solver, options_.ordering,
+                                                CholmodFactorization::Auto);
     if (!cholesky->analyze(normal.size(), normal.col_ptr().data(), normal.row_idx().data())) {
       return fail("symbolic factorization failed");
     }
@@ -170,7 +170,5 @@ class CovarianceT {
   std::map<std::pair<int, int>, Eigen::MatrixXd> blocks_;
   std::string message_;
 };
-
-using Covariance = CovarianceT<>;
 
 }  // namespace liekit::optim

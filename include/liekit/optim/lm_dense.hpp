@@ -43,6 +43,10 @@
 // Nothing in the iteration throws: validate() (called by solve()) throws std::invalid_argument
 // for a malformed problem or options, and every failure inside the loop ends in a Summary.
 // Exceptions thrown by the callbacks themselves are not caught.
+//
+// Code.  solve() runs detail::Lmder, whose member functions are lmder's steps (start, iterate,
+// try_step, predict, check_jacobian, update_radius, accept, convergence); the kernels qrsolv and
+// lmpar are free functions.  solve_dense() at the end runs the same on an optim::Problem.
 #pragma once
 
 #include <Eigen/Core>
@@ -52,12 +56,15 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <string>
+#include <optional>
 #include <type_traits>
 #include <utility>
-#include <vector>
 
 #include "../detail/checks.hpp"
+#include "evaluator.hpp"
+#include "options.hpp"
+#include "problem.hpp"
+#include "summary.hpp"
 
 namespace liekit::optim {
 
@@ -78,96 +85,6 @@ struct DenseProblem {
   std::function<bool(const State& x, Eigen::VectorXd& r, Eigen::MatrixXd* J)> evaluate;
   std::function<State(const State& x, const Eigen::VectorXd& delta)> plus;
   std::function<Eigen::VectorXd(const State& x)> coordinates;
-};
-
-// Why the solver stopped.  The first seven are lmder's info = 1..4, 6..8 and mean converged
-// (6..8: the tolerance asked for is below what double precision can resolve, so the iterate is
-// as good as it gets); MaxEvaluations is info = 5.
-enum class TerminationReason {
-  Ftol,              // actual and predicted relative reductions of |r|^2 both <= ftol
-  Xtol,              // Delta <= xtol |D x|
-  FtolAndXtol,       // both of the above
-  Gtol,              // max_j |cos(r, column j of J)| <= gtol
-  FtolTooSmall,      // as Ftol with eps for ftol
-  XtolTooSmall,      // as Xtol with eps for xtol
-  GtolTooSmall,      // as Gtol with eps for gtol
-  MaxIterations,     // max_iterations accepted steps
-  MaxEvaluations,    // max_evaluations residual evaluations
-  UserFailure,       // evaluate() returned false at the initial point, or returned wrong sizes
-  NonFiniteAtStart,  // NaN or Inf in r or J at the initial point
-  NumericalFailure,  // the step came out non-finite (overflow in the linear algebra)
-};
-
-constexpr bool converged(TerminationReason reason) {
-  switch (reason) {
-    case TerminationReason::Ftol:
-    case TerminationReason::Xtol:
-    case TerminationReason::FtolAndXtol:
-    case TerminationReason::Gtol:
-    case TerminationReason::FtolTooSmall:
-    case TerminationReason::XtolTooSmall:
-    case TerminationReason::GtolTooSmall:
-      return true;
-    default:
-      return false;
-  }
-}
-
-constexpr const char* to_string(TerminationReason reason) {
-  switch (reason) {
-    case TerminationReason::Ftol:
-      return "Ftol";
-    case TerminationReason::Xtol:
-      return "Xtol";
-    case TerminationReason::FtolAndXtol:
-      return "FtolAndXtol";
-    case TerminationReason::Gtol:
-      return "Gtol";
-    case TerminationReason::FtolTooSmall:
-      return "FtolTooSmall";
-    case TerminationReason::XtolTooSmall:
-      return "XtolTooSmall";
-    case TerminationReason::GtolTooSmall:
-      return "GtolTooSmall";
-    case TerminationReason::MaxIterations:
-      return "MaxIterations";
-    case TerminationReason::MaxEvaluations:
-      return "MaxEvaluations";
-    case TerminationReason::UserFailure:
-      return "UserFailure";
-    case TerminationReason::NonFiniteAtStart:
-      return "NonFiniteAtStart";
-    case TerminationReason::NumericalFailure:
-      return "NumericalFailure";
-  }
-  return "?";
-}
-
-// Defaults are lmder1's (MINPACK's easy driver): ftol = xtol = sqrt(eps) (the tolerance MINPACK's
-// documentation recommends and its test driver uses), gtol = 0 (the cosine test then fires only
-// on an exactly zero gradient, e.g. r = 0; set e.g. 1e-10 to stop on a flat gradient),
-// maxfev = 100 (n + 1) and factor = 100.
-struct Options {
-  double ftol = 1.4901161193847656e-08;  // sqrt(2^-52)
-  double xtol = 1.4901161193847656e-08;
-  double gtol = 0.0;
-  int max_iterations = 1000;      // accepted steps
-  int max_evaluations = 0;        // residual evaluations incl. the first; <= 0: 100 (n + 1)
-  double initial_factor = 100.0;  // Delta_0 = factor |D x0| (lmder's factor)
-};
-
-struct Summary {
-  TerminationReason termination = TerminationReason::UserFailure;
-  std::string message;
-  int iterations = 0;                // accepted steps
-  int num_residual_evaluations = 0;  // lmder's nfev: x0 and every trial point
-  int num_jacobian_evaluations = 0;  // lmder's njev: x0 and every point about to be accepted
-  double initial_cost = std::numeric_limits<double>::quiet_NaN();  // 0.5 |r(x0)|^2
-  double final_cost = std::numeric_limits<double>::quiet_NaN();    // 0.5 |r(x)|^2 at the result
-  std::vector<double> cost_history;  // cost at x0 and after each accepted step
-  double elapsed_seconds = 0.0;
-
-  bool converged() const { return optim::converged(termination); }
 };
 
 template <class State>
@@ -197,12 +114,7 @@ void validate(const DenseProblem<State>& problem, const std::type_identity_t<Sta
   }
 }
 
-namespace lm_detail {
-
-// The functions below that use Eigen's dynamic QR and triangular solves are templates (on an
-// unused int) only so that a translation unit instantiates that code when it runs the solver,
-// not whenever it includes this header: as plain inline functions they cost every includer 5 s
-// of compile time at -O3 (the header alone: 7.6 s against 2.3 s).
+namespace detail {
 
 // J P = Q R, with R padded to n x n (zero rows) when m < n, and the first n components of Q^T r.
 struct QrFactors {
@@ -212,7 +124,6 @@ struct QrFactors {
   Eigen::Index rank = 0;
 };
 
-template <int = 0>
 inline QrFactors factorize(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
   const Eigen::Index m = J.rows(), n = J.cols(), k = std::min(m, n);
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J);
@@ -225,12 +136,10 @@ inline QrFactors factorize(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
   f.qtr = Eigen::VectorXd::Zero(n);
   f.qtr.head(k) = qtr.head(k);
   // lmpar's Gauss-Newton step uses the leading block of R with nonzero pivots (MINPACK's test
-  // R_jj == 0).  A rank-deficient J usually leaves rounding-size pivots instead; the Gauss-Newton
-  // step is then huge, phi(0) > 0, and lmpar's lambda > 0 iterations, which use all of R through
-  // qrsolv, give the step.  A tolerance on the pivots was tried and rejected: relative to |R_00|
-  // it drops the small columns of a badly scaled J, and relative to each column's norm (the
-  // backward-error bound of Householder QR) it still cut Brown almost-linear from 100 x0 to rank
-  // 1, sending it to the local minimum f = 1 where lmder reaches f = 0.
+  // R_jj == 0), with no tolerance: a rank-deficient J usually leaves rounding-size pivots, the
+  // Gauss-Newton step is then huge, phi(0) > 0, and lmpar's lambda > 0 iterations, which use all
+  // of R through qrsolv, give the step.  A tolerance would cut the rank of badly scaled or nearly
+  // rank-deficient Jacobians that lmder solves (docs/optim.md, "Rank of R").
   f.rank = 0;
   while (f.rank < k && f.R(f.rank, f.rank) != 0) ++f.rank;
   return f;
@@ -256,7 +165,6 @@ inline void givens(double a, double b, double& c, double& s) {
 // a time (n (n + 1) / 2 Givens rotations at most), giving S upper triangular with
 // P^T (J^T J + diag(d)^2) P = S^T S, then S z = (rotated Q^T r).  If S is singular (d has zeros
 // where R is rank-deficient) the trailing components of z are set to zero, as in MINPACK.
-template <int = 0>
 inline void qrsolv(const QrFactors& f, const Eigen::VectorXd& d, Eigen::VectorXd& x,
                    Eigen::MatrixXd& S) {
   const Eigen::Index n = f.R.cols();
@@ -299,7 +207,6 @@ inline void qrsolv(const QrFactors& f, const Eigen::VectorXd& d, Eigen::VectorXd
 }
 
 // a = P^T D (D x) / |D x|, the vector whose S^-T image gives phi'(lambda), notes (17.33).
-template <int = 0>
 inline Eigen::VectorXd phi_derivative_rhs(const QrFactors& f, const Eigen::VectorXd& diag,
                                           const Eigen::VectorXd& dx, double dxnorm) {
   const Eigen::Index n = diag.size();
@@ -320,10 +227,10 @@ inline Eigen::VectorXd phi_derivative_rhs(const QrFactors& f, const Eigen::Vecto
 // Newton step on the rational model a / (b + lambda) - Delta of phi, the notes' (17.28) and
 // Algorithm 2 line 13: lambda_{k+1} = lambda_k - ((phi + Delta) / Delta) (phi / phi'), kept in
 // the bracket [l, u] of the root.  The bracket is updated as in MINPACK: u <- lambda when
-// phi < 0, l <- lambda when phi > 0.  Moré's paper and the notes' line 11 use the sharper
-// Newton bound l <- max(l, lambda - phi / phi'); it was tried and is not used, so that the
-// iterates are lmder's: over the MGH problems of the tests it was neither faster nor more
-// robust.  lambda_0 is the previous call's lambda clamped to [l_0, u_0], or
+// phi < 0, l <- lambda when phi > 0, not by the sharper Newton bound l <- max(l, lambda -
+// phi / phi') of Moré's paper and the notes' line 11, so that the iterates are lmder's (the
+// bound buys nothing on the MGH problems: docs/optim.md).  lambda_0 is the previous call's
+// lambda clamped to [l_0, u_0], or
 // |(J D^-1)^T r| / |D x_GN| when that is 0 (MINPACK).  Moré's safeguard max(0.001 u, sqrt(l u))
 // (printed sqrt(l) u in the notes' Algorithm 2 lines 4 and 6: a typo) replaces a lambda that is
 // 0 or above u.  MINPACK only has the first case (as max(dwarf, 0.001 u)); the second is a guard
@@ -331,7 +238,6 @@ inline Eigen::VectorXd phi_derivative_rhs(const QrFactors& f, const Eigen::Vecto
 // (rank-deficient J) and a negative phi stops decreasing: the step is then strictly inside the
 // region and cannot be brought to its boundary.  The notes' "Result: phi(lambda) <= 0.1" means
 // |phi| <= 0.1 Delta.
-template <int = 0>
 inline double lmpar(const QrFactors& f, const Eigen::VectorXd& diag, double delta, double par,
                     Eigen::VectorXd& x) {
   const Eigen::Index n = f.R.cols();
@@ -398,9 +304,10 @@ inline double lmpar(const QrFactors& f, const Eigen::VectorXd& diag, double delt
 
 enum class EvalStatus { Ok, Failed, NonFinite, WrongSize };
 
+// r (and J when not null) at x, with the sizes and the finiteness checked.
 template <class State>
-EvalStatus evaluate(const DenseProblem<State>& problem, const State& x, Eigen::VectorXd& r,
-                    Eigen::MatrixXd* J) {
+EvalStatus evaluate_checked(const DenseProblem<State>& problem, const State& x, Eigen::VectorXd& r,
+                            Eigen::MatrixXd* J) {
   const Eigen::Index m = problem.num_residuals, n = problem.tangent_dim;
   r.resize(m);
   if (J != nullptr) J->resize(m, n);
@@ -412,7 +319,270 @@ EvalStatus evaluate(const DenseProblem<State>& problem, const State& x, Eigen::V
   return EvalStatus::Ok;
 }
 
-}  // namespace lm_detail
+// A trial step p from x as lmder measures it.  The reductions are those of (17.13) divided by
+// |r|^2, so that nothing of size |r|^2 is subtracted.
+struct TrialStep {
+  double pnorm = 0.0;   // |D p|
+  double fnorm1 = 0.0;  // |r(x (+) p)|; +inf where r (or J, for a step about to be accepted) fails
+  double actred = 0.0;  // 1 - |r(x (+) p)|^2 / |r|^2, or -1 when |r| grew tenfold or more
+  double prered = 0.0;  // (|J p|^2 + 2 lambda |D p|^2) / |r|^2, what the linear model predicts
+  double dirder = 0.0;  // r^T J p / |r|^2, the slope of 0.5 |r + t J p|^2 / |r|^2 at t = 0
+  double ratio = 0.0;   // rho = actred / prered
+};
+
+// One run of lmder from x0: the outer iteration takes one accepted step per pass, the inner
+// one tries steps from the current x, shrinking Delta, until one is accepted.
+template <class State>
+class Lmder {
+ public:
+  Lmder(const DenseProblem<State>& problem, const Options& options, const State& x0)
+      : problem_(problem),
+        options_(options),
+        clock_start_(std::chrono::steady_clock::now()),
+        max_evaluations_(options.max_evaluations > 0
+                             ? options.max_evaluations
+                             : 100 * (static_cast<int>(problem.tangent_dim) + 1)),
+        result_{x0, Summary()},
+        diag_(problem.tangent_dim) {}
+
+  SolveResult<State> run() {
+    if (const std::optional<Stop> stop = start()) return finish(*stop);
+    for (;;) {
+      if (const std::optional<Stop> stop = iterate()) return finish(*stop);
+    }
+  }
+
+ private:
+  static constexpr double kAcceptRatio = 1e-4;  // lmder accepts a step with rho >= 1e-4
+
+  State& x() { return result_.x; }
+  Summary& summary() { return result_.summary; }
+
+  SolveResult<State> finish(const Stop& stop) {
+    summary().termination = stop.reason;
+    summary().message = stop.message;
+    summary().final_cost = 0.5 * fnorm_ * fnorm_;
+    summary().elapsed_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start_).count();
+    return std::move(result_);
+  }
+
+  // r and J at x0; a failure there ends the run with x = x0.
+  std::optional<Stop> start() {
+    const EvalStatus status = evaluate_checked(problem_, x(), r_, &J_);
+    summary().num_residual_evaluations = 1;
+    summary().num_jacobian_evaluations = 1;
+    switch (status) {
+      case EvalStatus::Failed:
+        return Stop{TerminationReason::UserFailure, "evaluate() failed at the initial point"};
+      case EvalStatus::WrongSize:
+        return Stop{TerminationReason::UserFailure,
+                    "evaluate() returned r or J of the wrong size at the initial point"};
+      case EvalStatus::NonFinite:
+        return Stop{TerminationReason::NonFiniteAtStart,
+                    r_.allFinite() ? "non-finite Jacobian at the initial point"
+                                   : "non-finite residual at the initial point"};
+      case EvalStatus::Ok:
+        break;
+    }
+    fnorm_ = r_.stableNorm();
+    summary().initial_cost = 0.5 * fnorm_ * fnorm_;
+    summary().cost_history.push_back(summary().initial_cost);
+    return std::nullopt;
+  }
+
+  // One outer iteration: the tests at x, then trial steps until one is accepted (nullopt) or
+  // the run stops.  r and J are valid at x.
+  std::optional<Stop> iterate() {
+    const Eigen::VectorXd acnorm = column_norms();
+    if (first_step_) initial_scaling(acnorm);
+    const QrFactors qr = factorize(J_, r_);
+    gnorm_ = gradient_cosine(acnorm);
+    if (gnorm_ <= options_.gtol) {
+      return Stop{TerminationReason::Gtol, "r is orthogonal to the columns of J within gtol"};
+    }
+    if (summary().iterations >= options_.max_iterations) {
+      return Stop{TerminationReason::MaxIterations, "max_iterations accepted steps"};
+    }
+    diag_ = diag_.cwiseMax(acnorm);  // lmder mode 1
+    for (;;) {
+      std::optional<State> x_trial;
+      TrialStep step;
+      if (const std::optional<Stop> stop = try_step(qr, x_trial, step)) return stop;
+      update_radius(step);
+      const bool accepted = step.ratio >= kAcceptRatio;
+      if (accepted) accept(std::move(*x_trial), step);
+      if (const std::optional<Stop> stop = convergence(step)) return stop;
+      if (accepted) return std::nullopt;
+    }
+  }
+
+  Eigen::VectorXd column_norms() const {
+    Eigen::VectorXd acnorm(J_.cols());
+    for (Eigen::Index j = 0; j < J_.cols(); ++j) acnorm(j) = J_.col(j).stableNorm();
+    return acnorm;
+  }
+
+  // lmder's first iteration: D from the column norms of J (1 for a zero column) and
+  // Delta_0 = factor |D x0|, or factor when that is 0.
+  void initial_scaling(const Eigen::VectorXd& acnorm) {
+    for (Eigen::Index j = 0; j < acnorm.size(); ++j) diag_(j) = acnorm(j) == 0 ? 1.0 : acnorm(j);
+    xnorm_ = scaled_state_norm(x());
+    delta_ = options_.initial_factor * xnorm_;
+    if (delta_ == 0) delta_ = options_.initial_factor;
+  }
+
+  // |D x| for the xtol test and Delta_0 (see the top of the file).
+  double scaled_state_norm(const State& xs) const {
+    if (problem_.coordinates) return diag_.cwiseProduct(problem_.coordinates(xs)).stableNorm();
+    return diag_.stableNorm();
+  }
+
+  // For gtol: the largest |cos| between r and a column of J.
+  double gradient_cosine(const Eigen::VectorXd& acnorm) const {
+    double gnorm = 0.0;
+    if (fnorm_ == 0) return gnorm;
+    const Eigen::VectorXd g = J_.transpose() * r_;
+    for (Eigen::Index j = 0; j < g.size(); ++j) {
+      if (acnorm(j) != 0) gnorm = std::max(gnorm, std::abs(g(j)) / (acnorm(j) * fnorm_));
+    }
+    return gnorm;
+  }
+
+  // lmpar's step for the current Delta, its trial point and how it measures up.
+  std::optional<Stop> try_step(const QrFactors& qr, std::optional<State>& x_trial,
+                               TrialStep& step) {
+    par_ = lmpar(qr, diag_, delta_, par_, x_solve_);
+    p_ = -x_solve_;
+    if (!p_.allFinite()) {
+      return Stop{TerminationReason::NumericalFailure, "non-finite step from lmpar"};
+    }
+    step.pnorm = diag_.cwiseProduct(p_).stableNorm();
+    // The first radius factor |D x0| is only a guess of the problem's scale; shrink it to the
+    // first step (lmder).
+    if (first_step_) delta_ = std::min(delta_, step.pnorm);
+
+    x_trial.emplace(problem_.plus(x(), p_));
+    ++summary().num_residual_evaluations;
+    const EvalStatus status = evaluate_checked(problem_, *x_trial, r_trial_, nullptr);
+    if (status == EvalStatus::WrongSize) {
+      return Stop{TerminationReason::UserFailure, "evaluate() returned r of the wrong size"};
+    }
+    // A point where r cannot be evaluated is infinitely bad: lmder's update then shrinks
+    // Delta by 10 (notes, Algorithm 1: the step is rejected).
+    step.fnorm1 =
+        status == EvalStatus::Ok ? r_trial_.stableNorm() : std::numeric_limits<double>::infinity();
+    predict(qr, step);
+    if (step.ratio >= kAcceptRatio) return check_jacobian(*x_trial, step);
+    return std::nullopt;
+  }
+
+  // The reductions of the step, actual and predicted, and their ratio rho.
+  void predict(const QrFactors& qr, TrialStep& step) const {
+    const Eigen::Index n = p_.size();
+    step.actred = actual_reduction(step.fnorm1);
+    Eigen::VectorXd ptp(n);  // P^T p
+    for (Eigen::Index j = 0; j < n; ++j) ptp(j) = p_(qr.perm(j));
+    const double temp1 = (qr.R.triangularView<Eigen::Upper>() * ptp).stableNorm() / fnorm_;
+    const double temp2 = std::sqrt(par_) * step.pnorm / fnorm_;
+    step.prered = temp1 * temp1 + 2.0 * temp2 * temp2;
+    step.dirder = -(temp1 * temp1 + temp2 * temp2);  // from the normal equations
+    step.ratio = step.prered != 0 ? step.actred / step.prered : 0.0;
+  }
+
+  double actual_reduction(double fnorm1) const {
+    if (0.1 * fnorm1 < fnorm_) return 1.0 - (fnorm1 / fnorm_) * (fnorm1 / fnorm_);
+    return -1.0;
+  }
+
+  // A step about to be accepted needs a usable Jacobian at x (+) p; without one the point is
+  // treated like one where r fails.
+  std::optional<Stop> check_jacobian(const State& x_trial, TrialStep& step) {
+    ++summary().num_jacobian_evaluations;
+    const EvalStatus status = evaluate_checked(problem_, x_trial, r_check_, &J_trial_);
+    if (status == EvalStatus::WrongSize) {
+      return Stop{TerminationReason::UserFailure, "evaluate() returned r or J of the wrong size"};
+    }
+    if (status != EvalStatus::Ok) {
+      step.fnorm1 = std::numeric_limits<double>::infinity();
+      step.actred = actual_reduction(step.fnorm1);
+      step.ratio = step.prered != 0 ? step.actred / step.prered : 0.0;
+    }
+    return std::nullopt;
+  }
+
+  // lmder's trust-region update of Delta and lambda.
+  void update_radius(const TrialStep& step) {
+    if (step.ratio > 0.25) {
+      if (par_ == 0 || step.ratio >= 0.75) {
+        delta_ = step.pnorm / 0.5;
+        par_ = 0.5 * par_;
+      }
+      return;
+    }
+    // Shrink by 0.5 if r decreased, else by the minimiser of the quadratic through |r|^2, its
+    // slope dirder along p and |r(x (+) p)|^2; never by less than 0.1.  A failed point
+    // (fnorm1 = inf) gets 0.1.
+    double temp = step.actred >= 0 ? 0.5 : 0.5 * step.dirder / (step.dirder + 0.5 * step.actred);
+    if (0.1 * step.fnorm1 >= fnorm_ || temp < 0.1) temp = 0.1;
+    delta_ = temp * std::min(delta_, step.pnorm / 0.1);
+    par_ = par_ / temp;
+  }
+
+  void accept(State&& x_trial, const TrialStep& step) {
+    x() = std::move(x_trial);
+    r_.swap(r_trial_);
+    J_.swap(J_trial_);
+    fnorm_ = step.fnorm1;
+    xnorm_ = scaled_state_norm(x());
+    first_step_ = false;
+    ++summary().iterations;
+    summary().cost_history.push_back(0.5 * fnorm_ * fnorm_);
+  }
+
+  // lmder's tests after a trial step: relative reduction of |r|^2 actually and as predicted
+  // (0.5 rho <= 1 rejects a reduction much larger than predicted), the radius relative to
+  // |D x|, then the stringent ones (info 5..8; the later take precedence, as there).
+  std::optional<Stop> convergence(const TrialStep& step) {
+    const double eps = std::numeric_limits<double>::epsilon();
+    const bool ftol_met = std::abs(step.actred) <= options_.ftol && step.prered <= options_.ftol &&
+                          0.5 * step.ratio <= 1.0;
+    const bool xtol_met = delta_ <= options_.xtol * xnorm_;
+    if (ftol_met && xtol_met) {
+      return Stop{TerminationReason::FtolAndXtol, "relative reduction and step within tol"};
+    }
+    if (ftol_met) return Stop{TerminationReason::Ftol, "relative reduction within ftol"};
+    if (xtol_met) return Stop{TerminationReason::Xtol, "relative step within xtol"};
+    if (gnorm_ <= eps) {
+      return Stop{TerminationReason::GtolTooSmall, "gtol below machine precision"};
+    }
+    if (delta_ <= eps * xnorm_) {
+      return Stop{TerminationReason::XtolTooSmall, "xtol below machine precision"};
+    }
+    if (std::abs(step.actred) <= eps && step.prered <= eps && 0.5 * step.ratio <= 1.0) {
+      return Stop{TerminationReason::FtolTooSmall, "ftol below machine precision"};
+    }
+    if (summary().num_residual_evaluations >= max_evaluations_) {
+      return Stop{TerminationReason::MaxEvaluations, "max_evaluations residual evaluations"};
+    }
+    return std::nullopt;
+  }
+
+  const DenseProblem<State>& problem_;
+  const Options& options_;
+  const std::chrono::steady_clock::time_point clock_start_;
+  const int max_evaluations_;
+  SolveResult<State> result_;
+  Eigen::VectorXd r_, r_trial_, r_check_;
+  Eigen::MatrixXd J_, J_trial_;
+  Eigen::VectorXd diag_, x_solve_, p_;
+  double fnorm_ = std::numeric_limits<double>::quiet_NaN();  // |r(x)|
+  double gnorm_ = 0.0;                                       // gradient_cosine at x
+  double par_ = 0.0, delta_ = 0.0, xnorm_ = 0.0;             // lambda, Delta, |D x|
+  bool first_step_ = true;  // lmder's iter == 1: no step accepted yet
+};
+
+}  // namespace detail
 
 // Minimises 0.5 |r(x)|^2 from x0 (lmder, Moré 1978).  Throws only from validate(); every other
 // outcome, including a failure at x0 (then x = x0), is reported in the Summary.  The returned
@@ -421,202 +591,27 @@ template <class State>
 SolveResult<State> solve(const DenseProblem<State>& problem, const std::type_identity_t<State>& x0,
                          const Options& options = Options()) {
   validate(problem, x0, options);
-  using lm_detail::EvalStatus;
-  const auto clock_start = std::chrono::steady_clock::now();
-  const Eigen::Index n = problem.tangent_dim;
-  const double eps = std::numeric_limits<double>::epsilon();
-  const int max_evaluations =
-      options.max_evaluations > 0 ? options.max_evaluations : 100 * (static_cast<int>(n) + 1);
+  return detail::Lmder<State>(problem, options, x0).run();
+}
 
-  SolveResult<State> result{x0, Summary()};
-  State& x = result.x;
-  Summary& summary = result.summary;
-  auto finish = [&](TerminationReason reason, std::string message, double fnorm) {
-    summary.termination = reason;
-    summary.message = std::move(message);
-    summary.final_cost = 0.5 * fnorm * fnorm;
-    summary.elapsed_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
-    return result;
+// The dense solver on a Problem (optim/problem.hpp): the xtol test measures x in the chart
+// log(x) of each variable.  The solution is written to the callers' storage unless the solve
+// failed at the start.
+inline Summary solve_dense(Problem& problem, const Options& options = Options()) {
+  Evaluator evaluator(problem);
+  DenseProblem<Eigen::VectorXd> dense;
+  dense.num_residuals = evaluator.num_residuals();
+  dense.tangent_dim = evaluator.tangent_dim();
+  dense.evaluate = [&evaluator](const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
+    return evaluator.evaluate_dense(x, r, J);
   };
-
-  Eigen::VectorXd r, r_trial, r_check;
-  Eigen::MatrixXd J, J_trial;
-  const EvalStatus status0 = lm_detail::evaluate(problem, x, r, &J);
-  summary.num_residual_evaluations = 1;
-  summary.num_jacobian_evaluations = 1;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  switch (status0) {
-    case EvalStatus::Failed:
-      return finish(TerminationReason::UserFailure, "evaluate() failed at the initial point", nan);
-    case EvalStatus::WrongSize:
-      return finish(TerminationReason::UserFailure,
-                    "evaluate() returned r or J of the wrong size at the initial point", nan);
-    case EvalStatus::NonFinite:
-      return finish(TerminationReason::NonFiniteAtStart,
-                    r.allFinite() ? "non-finite Jacobian at the initial point"
-                                  : "non-finite residual at the initial point",
-                    nan);
-    case EvalStatus::Ok:
-      break;
-  }
-  double fnorm = r.stableNorm();
-  summary.initial_cost = 0.5 * fnorm * fnorm;
-  summary.cost_history.push_back(summary.initial_cost);
-
-  // |D x| for the xtol test and Delta_0 (see the top of the file).
-  auto scaled_state_norm = [&](const State& xs, const Eigen::VectorXd& diag) {
-    if (problem.coordinates) return diag.cwiseProduct(problem.coordinates(xs)).stableNorm();
-    return diag.stableNorm();
+  dense.plus = [&evaluator](const Eigen::VectorXd& x, const Eigen::VectorXd& d) {
+    return evaluator.plus(x, d);
   };
-
-  Eigen::VectorXd diag(n), x_solve, p;
-  double par = 0.0, delta = 0.0, xnorm = 0.0;
-  bool first_step = true;  // lmder's iter == 1: no step accepted yet
-  for (;;) {
-    // Outer iteration: r and J are valid at x.
-    Eigen::VectorXd acnorm(n);
-    for (Eigen::Index j = 0; j < n; ++j) acnorm(j) = J.col(j).stableNorm();
-    if (first_step) {
-      for (Eigen::Index j = 0; j < n; ++j) diag(j) = acnorm(j) == 0 ? 1.0 : acnorm(j);
-      xnorm = scaled_state_norm(x, diag);
-      delta = options.initial_factor * xnorm;
-      if (delta == 0) delta = options.initial_factor;
-    }
-    const lm_detail::QrFactors qr = lm_detail::factorize(J, r);
-
-    // gtol: the largest |cos| between r and a column of J.
-    double gnorm = 0.0;
-    if (fnorm != 0) {
-      const Eigen::VectorXd g = J.transpose() * r;
-      for (Eigen::Index j = 0; j < n; ++j) {
-        if (acnorm(j) != 0) gnorm = std::max(gnorm, std::abs(g(j)) / (acnorm(j) * fnorm));
-      }
-    }
-    if (gnorm <= options.gtol) {
-      return finish(TerminationReason::Gtol, "r is orthogonal to the columns of J within gtol",
-                    fnorm);
-    }
-    if (summary.iterations >= options.max_iterations) {
-      return finish(TerminationReason::MaxIterations, "max_iterations accepted steps", fnorm);
-    }
-    diag = diag.cwiseMax(acnorm);  // lmder mode 1
-
-    for (;;) {
-      // Inner iteration: trial steps from x until one is accepted.
-      par = lm_detail::lmpar(qr, diag, delta, par, x_solve);
-      p = -x_solve;
-      if (!p.allFinite()) {
-        return finish(TerminationReason::NumericalFailure, "non-finite step from lmpar", fnorm);
-      }
-      const double pnorm = diag.cwiseProduct(p).stableNorm();
-      // The first radius factor |D x0| is only a guess of the problem's scale; shrink it to the
-      // first step (lmder).
-      if (first_step) delta = std::min(delta, pnorm);
-
-      State x_trial = problem.plus(x, p);
-      ++summary.num_residual_evaluations;
-      const EvalStatus status = lm_detail::evaluate(problem, x_trial, r_trial, nullptr);
-      if (status == EvalStatus::WrongSize) {
-        return finish(TerminationReason::UserFailure, "evaluate() returned r of the wrong size",
-                      fnorm);
-      }
-      // A point where r cannot be evaluated is infinitely bad: lmder's update then shrinks
-      // Delta by 10 (notes, Algorithm 1: the step is rejected).
-      double fnorm1 =
-          status == EvalStatus::Ok ? r_trial.stableNorm() : std::numeric_limits<double>::infinity();
-
-      // Scaled reductions, (17.13): divided by |r|^2 so nothing of size |r|^2 is subtracted.
-      auto actual_reduction = [&] {
-        if (0.1 * fnorm1 < fnorm) return 1.0 - (fnorm1 / fnorm) * (fnorm1 / fnorm);
-        return -1.0;
-      };
-      double actred = actual_reduction();
-      Eigen::VectorXd ptp(n);  // P^T p
-      for (Eigen::Index j = 0; j < n; ++j) ptp(j) = p(qr.perm(j));
-      const double temp1 = (qr.R.triangularView<Eigen::Upper>() * ptp).stableNorm() / fnorm;
-      const double temp2 = std::sqrt(par) * pnorm / fnorm;
-      // (|J p|^2 + 2 lambda |D p|^2) / |r|^2, the reduction the linear model predicts.
-      const double prered = temp1 * temp1 + 2.0 * temp2 * temp2;
-      // r^T J p / |r|^2, the slope of 0.5 |r + t J p|^2 / |r|^2 at t = 0 (normal equations).
-      const double dirder = -(temp1 * temp1 + temp2 * temp2);
-      double ratio = prered != 0 ? actred / prered : 0.0;
-
-      // A step about to be accepted needs a usable Jacobian at x (+) p; without one the point
-      // is treated like one where r fails.
-      if (ratio >= 1e-4) {
-        ++summary.num_jacobian_evaluations;
-        const EvalStatus jstatus = lm_detail::evaluate(problem, x_trial, r_check, &J_trial);
-        if (jstatus == EvalStatus::WrongSize) {
-          return finish(TerminationReason::UserFailure,
-                        "evaluate() returned r or J of the wrong size", fnorm);
-        }
-        if (jstatus != EvalStatus::Ok) {
-          fnorm1 = std::numeric_limits<double>::infinity();
-          actred = actual_reduction();
-          ratio = prered != 0 ? actred / prered : 0.0;
-        }
-      }
-
-      // Trust-region update (lmder).
-      if (ratio > 0.25) {
-        if (par == 0 || ratio >= 0.75) {
-          delta = pnorm / 0.5;
-          par = 0.5 * par;
-        }
-      } else {
-        // Shrink by 0.5 if r decreased, else by the minimiser of the quadratic through |r|^2,
-        // its slope dirder along p and |r(x (+) p)|^2; never by less than 0.1.  A failed point
-        // (fnorm1 = inf) gets 0.1.
-        double temp = actred >= 0 ? 0.5 : 0.5 * dirder / (dirder + 0.5 * actred);
-        if (0.1 * fnorm1 >= fnorm || temp < 0.1) temp = 0.1;
-        delta = temp * std::min(delta, pnorm / 0.1);
-        par = par / temp;
-      }
-
-      const bool accepted = ratio >= 1e-4;
-      if (accepted) {
-        x = std::move(x_trial);
-        r.swap(r_trial);
-        J.swap(J_trial);
-        fnorm = fnorm1;
-        xnorm = scaled_state_norm(x, diag);
-        first_step = false;
-        ++summary.iterations;
-        summary.cost_history.push_back(0.5 * fnorm * fnorm);
-      }
-
-      // Convergence tests (lmder): relative reduction of |r|^2 actually and as predicted, and the
-      // radius relative to |D x|.  0.5 ratio <= 1 rejects a reduction much larger than predicted.
-      const bool ftol_met =
-          std::abs(actred) <= options.ftol && prered <= options.ftol && 0.5 * ratio <= 1.0;
-      const bool xtol_met = delta <= options.xtol * xnorm;
-      if (ftol_met && xtol_met) {
-        return finish(TerminationReason::FtolAndXtol, "relative reduction and step within tol",
-                      fnorm);
-      }
-      if (ftol_met) {
-        return finish(TerminationReason::Ftol, "relative reduction within ftol", fnorm);
-      }
-      if (xtol_met) return finish(TerminationReason::Xtol, "relative step within xtol", fnorm);
-
-      // Stringent tolerances (lmder's info 5..8; the later ones take precedence, as there).
-      if (gnorm <= eps) {
-        return finish(TerminationReason::GtolTooSmall, "gtol below machine precision", fnorm);
-      }
-      if (delta <= eps * xnorm) {
-        return finish(TerminationReason::XtolTooSmall, "xtol below machine precision", fnorm);
-      }
-      if (std::abs(actred) <= eps && prered <= eps && 0.5 * ratio <= 1.0) {
-        return finish(TerminationReason::FtolTooSmall, "ftol below machine precision", fnorm);
-      }
-      if (summary.num_residual_evaluations >= max_evaluations) {
-        return finish(TerminationReason::MaxEvaluations, "max_evaluations residual evaluations",
-                      fnorm);
-      }
-      if (accepted) break;
-    }
-  }
+  dense.coordinates = [&evaluator](const Eigen::VectorXd& x) { return evaluator.coordinates(x); };
+  SolveResult<Eigen::VectorXd> result = solve(dense, evaluator.gather(), options);
+  evaluator.scatter(result.x);
+  return std::move(result.summary);
 }
 
 }  // namespace liekit::optim

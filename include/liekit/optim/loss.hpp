@@ -69,7 +69,7 @@ class CauchyLoss final : public Loss {
   double c2_;
 };
 
-namespace loss_detail {
+namespace detail {
 
 // w = sqrt(rho(s)/s) and dw/ds, the factors of r~ = w r (see the top of the file).  The
 // cancellation in (rho' s - rho) / s^2 costs at most ~eps/s in dw, which the product with s in
@@ -87,6 +87,6 @@ inline void weight(const Loss& loss, double s, double& w, double& dw) {
   dw = (rho[1] * s - rho[0]) / (s * s) / (2 * w);
 }
 
-}  // namespace loss_detail
+}  // namespace detail
 
 }  // namespace liekit::optim

@@ -39,6 +39,8 @@
 #include <string>
 #include <vector>
 
+#include "../detail/checks.hpp"
+#include "evaluator.hpp"
 #include "problem.hpp"
 
 namespace liekit::optim {
@@ -47,10 +49,9 @@ struct MarginalizationOptions {
   double rank_tolerance = 1e-9;  // eigenvalues of Lambda~ (and Lambda_bb) below this * max drop
 };
 
-namespace marginal_detail {
+namespace detail {
 
 // The prior r = S (e(x) - gamma) on n variables, e_i = x_i (-) mu_i; S = sqrt(D) U^T.
-template <int = 0>
 class GlobalPrior final : public ResidualFunction {
  public:
   GlobalPrior(std::vector<int> tangent_sizes, std::vector<Eigen::VectorXd> mu,
@@ -130,10 +131,9 @@ class LocalPrior final : public ResidualFunction {
   Eigen::VectorXd gamma_;
 };
 
-// A symmetric matrix's eigenvectors and eigenvalues above tolerance * lambda_max.  (This and the
-// functions below are templates on an unused int, as in problem.hpp: compiled only where used.)
-template <int = 0>
-void range(const Eigen::MatrixXd& A, double tolerance, Eigen::MatrixXd& U, Eigen::VectorXd& d) {
+// A symmetric matrix's eigenvectors and eigenvalues above tolerance * lambda_max.
+inline void range(const Eigen::MatrixXd& A, double tolerance, Eigen::MatrixXd& U,
+                  Eigen::VectorXd& d) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (A + A.transpose()));
   const Eigen::VectorXd& l = eig.eigenvalues();
   const double cut = tolerance * std::max(l.size() ? l(l.size() - 1) : 0.0, 0.0);
@@ -144,7 +144,7 @@ void range(const Eigen::MatrixXd& A, double tolerance, Eigen::MatrixXd& U, Eigen
   d = l.tail(r);
 }
 
-}  // namespace marginal_detail
+}  // namespace detail
 
 struct Marginalization {
   std::shared_ptr<const ResidualFunction> prior;  // on `blanket`, in that order (null: empty)
@@ -155,13 +155,10 @@ struct Marginalization {
   int rank = 0;                     // rows of the prior
 };
 
-namespace marginal_detail {
+namespace detail {
 
-// Lambda~ and eta~ of the blanket once `removed` is minimized out (the prior is left to the
-// callers below).
-template <int = 0>
-Marginalization schur(const Problem& problem, const std::vector<int>& removed,
-                      const MarginalizationOptions& options) {
+// The removed variables as flags over the problem's; throws for an unknown or constant one.
+inline std::vector<char> removed_flags(const Problem& problem, const std::vector<int>& removed) {
   using liekit::detail::require;
   require(!removed.empty(), "optim::marginalize", "no variable to remove");
   const int nv = problem.num_variables();
@@ -172,9 +169,13 @@ Marginalization schur(const Problem& problem, const std::vector<int>& removed,
             " is constant: nothing to marginalize");
     is_removed[static_cast<std::size_t>(v)] = 1;
   }
+  return is_removed;
+}
 
-  Marginalization out;
-  std::vector<int> position(static_cast<std::size_t>(nv), -1);  // tangent offset in the stack
+// The blocks F that read a removed variable (out.removed_blocks) and the free variables they
+// read besides, the Markov blanket (out.blanket, sorted).
+inline void find_blanket(const Problem& problem, const std::vector<char>& is_removed,
+                         Marginalization& out) {
   for (int k = 0; k < problem.num_residual_blocks(); ++k) {
     const auto& vars = problem.block(k).variables;
     if (std::none_of(vars.begin(), vars.end(),
@@ -190,83 +191,123 @@ Marginalization schur(const Problem& problem, const std::vector<int>& removed,
     }
   }
   std::sort(out.blanket.begin(), out.blanket.end());
-  int na = 0;
-  for (const int v : out.blanket) {
-    position[static_cast<std::size_t>(v)] = na;
-    na += problem.variable(v).tangent_size;
+}
+
+// Where each variable's tangent sits in the stack e = (a, b): the blanket a, then the removed b.
+struct Stack {
+  std::vector<int> position;  // by problem variable; -1: not in the stack
+  int na = 0, n = 0;          // size of a, of the whole stack
+};
+
+inline Stack stack_layout(const Problem& problem, const std::vector<int>& blanket,
+                          const std::vector<int>& removed) {
+  Stack s;
+  s.position.assign(static_cast<std::size_t>(problem.num_variables()), -1);
+  for (const int v : blanket) {
+    s.position[static_cast<std::size_t>(v)] = s.na;
+    s.na += problem.variable(v).tangent_size;
   }
-  int n = na;
+  s.n = s.na;
   for (const int v : removed) {
-    position[static_cast<std::size_t>(v)] = n;
-    n += problem.variable(v).tangent_size;
+    s.position[static_cast<std::size_t>(v)] = s.n;
+    s.n += problem.variable(v).tangent_size;
   }
+  return s;
+}
 
-  // Lambda and eta of the blocks F, at the current values.
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-  {
-    Problem sub;  // F alone, over copies of its variables' values (the caller's stay untouched)
-    std::vector<std::vector<double>> values(static_cast<std::size_t>(nv));
-    std::vector<int> sub_index(static_cast<std::size_t>(nv), -1);
-    for (const int k : out.removed_blocks) {
-      const Problem::Block& b = problem.block(k);
-      std::vector<int> vars;
-      for (const int v : b.variables) {
-        auto& slot = values[static_cast<std::size_t>(v)];
-        if (sub_index[static_cast<std::size_t>(v)] < 0) {
-          const Problem::Variable& var = problem.variable(v);
-          slot.assign(var.data, var.data + var.ambient_size);
-          const int id = sub.add_variable_like(var, slot.data());
-          if (var.constant) sub.set_constant(Var<void>{id});
-          sub_index[static_cast<std::size_t>(v)] = id;
-        }
-        vars.push_back(sub_index[static_cast<std::size_t>(v)]);
+// The given blocks alone, over copies of their variables' values in `values` (one slot per
+// problem variable), so that evaluating them leaves the callers' storage untouched.
+inline Problem copy_blocks(const Problem& problem, const std::vector<int>& blocks,
+                           std::vector<std::vector<double>>& values) {
+  Problem sub;
+  values.assign(static_cast<std::size_t>(problem.num_variables()), {});
+  std::vector<int> sub_index(static_cast<std::size_t>(problem.num_variables()), -1);
+  for (const int k : blocks) {
+    const Problem::Block& b = problem.block(k);
+    std::vector<int> vars;
+    for (const int v : b.variables) {
+      auto& slot = values[static_cast<std::size_t>(v)];
+      if (sub_index[static_cast<std::size_t>(v)] < 0) {
+        const Problem::Variable& var = problem.variable(v);
+        slot.assign(var.data, var.data + var.ambient_size);
+        const int id = sub.add_variable_like(var, slot.data());
+        if (var.constant) sub.set_constant(Var<void>{id});
+        sub_index[static_cast<std::size_t>(v)] = id;
       }
-      const int kk = sub.add_residual(b.function, vars);
-      sub.set_loss(kk, b.loss);
+      vars.push_back(sub_index[static_cast<std::size_t>(v)]);
     }
-    Evaluator e(sub);
-    Eigen::VectorXd r;
-    const bool ok = e.evaluate(e.gather(), r, [&](int k, const double* const* J) {
-      const Problem::Block& b = sub.block(k);
-      const int m = b.function->num_residuals();
-      const Eigen::Map<const Eigen::VectorXd> rk(r.data() + e.row_offset(k), m);
-      for (std::size_t i = 0; i < b.variables.size(); ++i) {
-        if (J[i] == nullptr) continue;
-        const int vi = problem.block(out.removed_blocks[static_cast<std::size_t>(k)]).variables[i];
-        const int pi = position[static_cast<std::size_t>(vi)];
-        const int di = problem.variable(vi).tangent_size;
-        const Eigen::Map<const JacobianBlock<Eigen::Dynamic, Eigen::Dynamic>> Ji(J[i], m, di);
-        g.segment(pi, di) += Ji.transpose() * rk;
-        for (std::size_t j = 0; j < b.variables.size(); ++j) {
-          if (J[j] == nullptr) continue;
-          const int vj =
-              problem.block(out.removed_blocks[static_cast<std::size_t>(k)]).variables[j];
-          const int dj = problem.variable(vj).tangent_size;
-          const Eigen::Map<const JacobianBlock<Eigen::Dynamic, Eigen::Dynamic>> Jj(J[j], m, dj);
-          H.block(pi, position[static_cast<std::size_t>(vj)], di, dj) += Ji.transpose() * Jj;
-        }
-      }
-    });
-    require(ok && r.allFinite() && H.allFinite(), "optim::marginalize",
-            "a removed block cannot be evaluated (or is not finite) at the current values");
+    const int kk = sub.add_residual(b.function, vars);
+    sub.set_loss(kk, b.loss);
   }
+  return sub;
+}
 
-  // Schur complement over a pseudo-inverse of Lambda_bb (a removed variable its factors leave
-  // partly undetermined contributes nothing in those directions).
+// Lambda = J^T J and eta = J^T r of the blocks at the current values, over the stack (18.4).
+inline void linearize(const Problem& problem, const std::vector<int>& blocks, const Stack& stack,
+                      Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+  H = Eigen::MatrixXd::Zero(stack.n, stack.n);
+  g = Eigen::VectorXd::Zero(stack.n);
+  std::vector<std::vector<double>> values;
+  const Problem sub = copy_blocks(problem, blocks, values);
+  Evaluator e(sub);
+  Eigen::VectorXd r;
+  using Block = Eigen::Map<const JacobianBlock<Eigen::Dynamic, Eigen::Dynamic>>;
+  const bool ok = e.evaluate(e.gather(), r, [&](int k, const double* const* J) {
+    const std::vector<int>& vars = problem.block(blocks[static_cast<std::size_t>(k)]).variables;
+    const int m = sub.block(k).function->num_residuals();
+    const Eigen::Map<const Eigen::VectorXd> rk(r.data() + e.row_offset(k), m);
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+      if (J[i] == nullptr) continue;
+      const int pi = stack.position[static_cast<std::size_t>(vars[i])];
+      const int di = problem.variable(vars[i]).tangent_size;
+      const Block Ji(J[i], m, di);
+      g.segment(pi, di) += Ji.transpose() * rk;
+      for (std::size_t j = 0; j < vars.size(); ++j) {
+        if (J[j] == nullptr) continue;
+        const int dj = problem.variable(vars[j]).tangent_size;
+        const Block Jj(J[j], m, dj);
+        H.block(pi, stack.position[static_cast<std::size_t>(vars[j])], di, dj) +=
+            Ji.transpose() * Jj;
+      }
+    }
+  });
+  liekit::detail::require(
+      ok && r.allFinite() && H.allFinite(), "optim::marginalize",
+      "a removed block cannot be evaluated (or is not finite) at the current values");
+}
+
+// Lambda~ and eta~ of the blanket (the first na entries of the stack) once the rest is
+// minimized out (18.5), over a pseudo-inverse of Lambda_bb: a removed variable its factors leave
+// partly undetermined contributes nothing in those directions.
+inline void complement(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, int na, double tolerance,
+                       Marginalization& out) {
+  const int nb = static_cast<int>(H.rows()) - na;
   Eigen::MatrixXd Ub;
   Eigen::VectorXd db;
-  marginal_detail::range(H.bottomRightCorner(n - na, n - na), options.rank_tolerance, Ub, db);
-  const Eigen::MatrixXd W = H.topRightCorner(na, n - na) * Ub;  // Lambda_ab U_b
+  range(H.bottomRightCorner(nb, nb), tolerance, Ub, db);
+  const Eigen::MatrixXd W = H.topRightCorner(na, nb) * Ub;  // Lambda_ab U_b
   out.information = H.topLeftCorner(na, na) - W * db.cwiseInverse().asDiagonal() * W.transpose();
-  out.eta = g.head(na) - W * db.cwiseInverse().asDiagonal() * (Ub.transpose() * g.tail(n - na));
+  out.eta = g.head(na) - W * db.cwiseInverse().asDiagonal() * (Ub.transpose() * g.tail(nb));
+}
+
+// Lambda~ and eta~ of the blanket once `removed` is minimized out (the prior is left to the
+// callers below).
+inline Marginalization schur(const Problem& problem, const std::vector<int>& removed,
+                             const MarginalizationOptions& options) {
+  const std::vector<char> is_removed = removed_flags(problem, removed);
+  Marginalization out;
+  find_blanket(problem, is_removed, out);
+  const Stack stack = stack_layout(problem, out.blanket, removed);
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  linearize(problem, out.removed_blocks, stack, H, g);
+  complement(H, g, stack.na, options.rank_tolerance, out);
   return out;
 }
 
 // r = sqrt(D) U^T (e - gamma) from the information form (18.6, 18.7).
-template <int = 0>
-void square_root(const Eigen::MatrixXd& information, const Eigen::VectorXd& eta, double tolerance,
-                 Eigen::MatrixXd& S, Eigen::VectorXd& gamma) {
+inline void square_root(const Eigen::MatrixXd& information, const Eigen::VectorXd& eta,
+                        double tolerance, Eigen::MatrixXd& S, Eigen::VectorXd& gamma) {
   Eigen::MatrixXd U;
   Eigen::VectorXd d;
   range(information, tolerance, U, d);
@@ -274,18 +315,17 @@ void square_root(const Eigen::MatrixXd& information, const Eigen::VectorXd& eta,
   S = d.cwiseSqrt().asDiagonal() * U.transpose();
 }
 
-}  // namespace marginal_detail
+}  // namespace detail
 
 // Marginalizes `removed` out of `problem` at the variables' current values, prior in the global
 // frame (see the top of the file).  The caller's values are not changed.
-template <int = 0>
-Marginalization marginalize(const Problem& problem, const std::vector<int>& removed,
-                            const MarginalizationOptions& options = {}) {
-  Marginalization out = marginal_detail::schur(problem, removed, options);
+inline Marginalization marginalize(const Problem& problem, const std::vector<int>& removed,
+                                   const MarginalizationOptions& options = {}) {
+  Marginalization out = detail::schur(problem, removed, options);
   if (out.blanket.empty()) return out;
   Eigen::MatrixXd S;
   Eigen::VectorXd gamma;
-  marginal_detail::square_root(out.information, out.eta, options.rank_tolerance, S, gamma);
+  detail::square_root(out.information, out.eta, options.rank_tolerance, S, gamma);
   out.rank = static_cast<int>(S.rows());
   if (out.rank == 0) return out;  // the removed factors told nothing about the blanket
   std::vector<int> sizes;
@@ -297,8 +337,8 @@ Marginalization marginalize(const Problem& problem, const std::vector<int>& remo
     mu.emplace_back(Eigen::Map<const Eigen::VectorXd>(var.data, var.ambient_size));
     minus.push_back(var.minus);
   }
-  out.prior = std::make_shared<marginal_detail::GlobalPrior<>>(std::move(sizes), std::move(mu),
-                                                               std::move(minus), S, gamma);
+  out.prior = std::make_shared<detail::GlobalPrior>(std::move(sizes), std::move(mu),
+                                                    std::move(minus), S, gamma);
   return out;
 }
 
@@ -309,11 +349,11 @@ Marginalization marginalize_local(const Problem& problem, const std::vector<int>
                                   int anchor = -1, const MarginalizationOptions& options = {}) {
   using G = typename G_::Group;
   using liekit::detail::require;
-  Marginalization out = marginal_detail::schur(problem, removed, options);
+  Marginalization out = detail::schur(problem, removed, options);
   require(out.blanket.size() >= 2, "optim::marginalize_local",
           "a local-frame prior needs a blanket of at least two variables");
   for (const int v : out.blanket) {
-    require(problem.variable(v).type == problem_detail::type_tag<G>(), "optim::marginalize_local",
+    require(problem.variable(v).type == detail::type_tag<G>(), "optim::marginalize_local",
             "blanket variable ", v, " is not of the group the prior is written in");
   }
   if (anchor < 0) anchor = out.blanket.front();
@@ -333,7 +373,7 @@ Marginalization marginalize_local(const Problem& problem, const std::vector<int>
 
   Eigen::MatrixXd S;
   Eigen::VectorXd gamma;
-  marginal_detail::square_root(out.information, out.eta, options.rank_tolerance, S, gamma);
+  detail::square_root(out.information, out.eta, options.rank_tolerance, S, gamma);
   out.rank = static_cast<int>(S.rows());
   if (out.rank == 0) return out;
   const Eigen::Map<const G> mu0(problem.variable(anchor).data);
@@ -341,8 +381,8 @@ Marginalization marginalize_local(const Problem& problem, const std::vector<int>
   for (std::size_t i = 1; i < out.blanket.size(); ++i) {
     mu_0i.push_back(mu0.between(Eigen::Map<const G>(problem.variable(out.blanket[i]).data)));
   }
-  out.prior = std::make_shared<marginal_detail::LocalPrior<G>>(static_cast<int>(mu_0i.size()),
-                                                               std::move(mu_0i), S, gamma);
+  out.prior = std::make_shared<detail::LocalPrior<G>>(static_cast<int>(mu_0i.size()),
+                                                      std::move(mu_0i), S, gamma);
   return out;
 }
 

@@ -30,10 +30,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
-namespace liekit::control {
+namespace liekit::optim {
 
 enum class QpStatus {
   Solved,
@@ -141,6 +142,7 @@ class QpSolver {
   const std::string& last_error() const { return error_; }
 
  private:
+  using Clock = std::chrono::steady_clock;
   using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Upper, Eigen::AMDOrdering<int>>;
   using Vec = Eigen::VectorXd;
   enum class KktKind { Admm, PsdCheck, Polish };
@@ -188,6 +190,15 @@ class QpSolver {
   bool polish(Residuals& r);
   void to_unscaled();
   void reset_iterates();
+  // The steps of solve().
+  struct Checks {
+    bool termination = false, rho_update = false, timeout = false;
+  };
+  Checks checks_at(int k, Clock::time_point start) const;
+  void admm_step();
+  std::optional<QpStatus> termination(const Residuals& r);
+  const QpInfo& fail_run(const std::string& message, int iterations);
+  const QpInfo& finish(QpStatus status, int iterations, Residuals& r);
 
   int n_ = 0, m_ = 0;
   QpSettings set_;
@@ -866,78 +877,58 @@ inline bool QpSolver::polish(Residuals& r) {
   return true;
 }
 
-inline const QpInfo& QpSolver::solve() {
-  const auto start = std::chrono::steady_clock::now();
-  if (!setup_ok_ || !vectors_ok_ || !matrices_ok_) {
-    const std::string reason = error_;
-    fail("solve(): no valid problem (" + (reason.empty() ? std::string("call setup()") : reason) +
-         ")");
-    return info_;
-  }
-  cert_.resize(0);
-  const double alpha = set_.alpha;
-  QpStatus status = QpStatus::MaxIterations;
-  Residuals r;
-  int k = 1;
-  for (; k <= set_.max_iter; ++k) {
-    x_prev_ = xs_;
-    y_prev_ = ys_;
-    rhs_.head(n_) = set_.sigma * xs_ - q_;
-    rhs_.tail(m_) = zs_ - rho_inv_.cwiseProduct(ys_);
-    kkt_solve(kkt_, kkt_d_inv_, rhs_, sol_);
-    for (int i = 0; i < m_; ++i) {
-      const double z_tilde = zs_(i) + rho_inv_(i) * (sol_(n_ + i) - ys_(i));
-      const double z_relaxed = alpha * z_tilde + (1 - alpha) * zs_(i);
-      const double z_next = std::min(std::max(z_relaxed + rho_inv_(i) * ys_(i), l_(i)), u_(i));
-      ys_(i) += rho_vec_(i) * (z_relaxed - z_next);
-      zs_(i) = z_next;
-    }
-    xs_ = alpha * sol_.head(n_) + (1 - alpha) * xs_;
+// Which of the periodic tests iteration k runs.
+inline QpSolver::Checks QpSolver::checks_at(int k, Clock::time_point start) const {
+  Checks c;
+  c.termination =
+      (set_.check_termination > 0 && k % set_.check_termination == 0) || k == set_.max_iter;
+  c.rho_update = set_.adaptive_rho && set_.adaptive_rho_interval > 0 &&
+                 k % set_.adaptive_rho_interval == 0 && k < set_.max_iter;
+  c.timeout = set_.time_limit > 0 &&
+              std::chrono::duration<double>(Clock::now() - start).count() > set_.time_limit;
+  return c;
+}
 
-    const bool check =
-        (set_.check_termination > 0 && k % set_.check_termination == 0) || k == set_.max_iter;
-    const bool adapt = set_.adaptive_rho && set_.adaptive_rho_interval > 0 &&
-                       k % set_.adaptive_rho_interval == 0 && k < set_.max_iter;
-    const bool timeout =
-        set_.time_limit > 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
-            set_.time_limit;
-    if (!check && !adapt && !timeout) continue;
-    compute_residuals(xs_, zs_, ys_, r);
-    if (!std::isfinite(r.prim + r.dual + r.prim_norm + r.dual_norm)) {
-      reset_iterates();
-      fail("solve(): numerical failure, non-finite iterate (data out of range?)");
-      info_.iterations = k;
-      return info_;
-    }
-    if (check || timeout) {
-      if (converged(r)) {
-        status = QpStatus::Solved;
-        break;
-      }
-      if (primal_infeasible()) {
-        status = QpStatus::PrimalInfeasible;
-        break;
-      }
-      if (dual_infeasible()) {
-        status = QpStatus::DualInfeasible;
-        break;
-      }
-    }
-    if (timeout) {
-      status = QpStatus::TimeLimit;
-      break;
-    }
-    if (adapt && !adapt_rho(r)) {
-      reset_iterates();
-      fail("solve(): KKT refactorization failed after a change of rho");
-      info_.iterations = k;
-      return info_;
-    }
+// One ADMM iteration on the scaled iterates: the KKT solve, the relaxed z and y updates with the
+// projection on [l, u], the relaxed x (see the top of the file).
+inline void QpSolver::admm_step() {
+  const double alpha = set_.alpha;
+  x_prev_ = xs_;
+  y_prev_ = ys_;
+  rhs_.head(n_) = set_.sigma * xs_ - q_;
+  rhs_.tail(m_) = zs_ - rho_inv_.cwiseProduct(ys_);
+  kkt_solve(kkt_, kkt_d_inv_, rhs_, sol_);
+  for (int i = 0; i < m_; ++i) {
+    const double z_tilde = zs_(i) + rho_inv_(i) * (sol_(n_ + i) - ys_(i));
+    const double z_relaxed = alpha * z_tilde + (1 - alpha) * zs_(i);
+    const double z_next = std::min(std::max(z_relaxed + rho_inv_(i) * ys_(i), l_(i)), u_(i));
+    ys_(i) += rho_vec_(i) * (z_relaxed - z_next);
+    zs_(i) = z_next;
   }
+  xs_ = alpha * sol_.head(n_) + (1 - alpha) * xs_;
+}
+
+// The termination tests in OSQP's order: optimality, then primal and dual infeasibility.
+inline std::optional<QpStatus> QpSolver::termination(const Residuals& r) {
+  if (converged(r)) return QpStatus::Solved;
+  if (primal_infeasible()) return QpStatus::PrimalInfeasible;
+  if (dual_infeasible()) return QpStatus::DualInfeasible;
+  return std::nullopt;
+}
+
+// A run that cannot go on: a cold start for the next solve, InvalidInput with the message.
+inline const QpInfo& QpSolver::fail_run(const std::string& message, int iterations) {
+  reset_iterates();
+  fail(message);
+  info_.iterations = iterations;
+  return info_;
+}
+
+// The info and the unscaled results of a finished run, polished when it solved.
+inline const QpInfo& QpSolver::finish(QpStatus status, int iterations, Residuals& r) {
   info_ = QpInfo{};
   info_.status = status;
-  info_.iterations = std::min(k, set_.max_iter);
+  info_.iterations = iterations;
   if (status == QpStatus::Solved && set_.polish) info_.polished = polish(r);
   info_.primal_residual = r.prim;
   info_.dual_residual = r.dual;
@@ -957,4 +948,43 @@ inline const QpInfo& QpSolver::solve() {
   return info_;
 }
 
-}  // namespace liekit::control
+// ADMM iterations until a periodic test ends the run: the residuals are computed only at the
+// iterations that check termination, adapt rho or hit the time limit.
+inline const QpInfo& QpSolver::solve() {
+  const Clock::time_point start = Clock::now();
+  if (!setup_ok_ || !vectors_ok_ || !matrices_ok_) {
+    const std::string reason = error_;
+    fail("solve(): no valid problem (" + (reason.empty() ? std::string("call setup()") : reason) +
+         ")");
+    return info_;
+  }
+  cert_.resize(0);
+  QpStatus status = QpStatus::MaxIterations;
+  Residuals r;
+  int k = 1;
+  for (; k <= set_.max_iter; ++k) {
+    admm_step();
+    const Checks checks = checks_at(k, start);
+    if (!checks.termination && !checks.rho_update && !checks.timeout) continue;
+    compute_residuals(xs_, zs_, ys_, r);
+    if (!std::isfinite(r.prim + r.dual + r.prim_norm + r.dual_norm)) {
+      return fail_run("solve(): numerical failure, non-finite iterate (data out of range?)", k);
+    }
+    if (checks.termination || checks.timeout) {
+      if (const std::optional<QpStatus> done = termination(r)) {
+        status = *done;
+        break;
+      }
+    }
+    if (checks.timeout) {
+      status = QpStatus::TimeLimit;
+      break;
+    }
+    if (checks.rho_update && !adapt_rho(r)) {
+      return fail_run("solve(): KKT refactorization failed after a change of rho", k);
+    }
+  }
+  return finish(status, std::min(k, set_.max_iter), r);
+}
+
+}  // namespace liekit::optim
