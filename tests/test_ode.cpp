@@ -89,7 +89,7 @@ struct TimeVarying {
   auto velocity() const {
     return [b = b, c = c](const auto& t) {
       using S = std::remove_cvref_t<decltype(t)>;
-      using GS = LieGroup<typename G::Kernel::template Rebind<S>>;
+      using GS = Rebind<G, S>;
       return (GS::exp(t * b.template cast<S>()).Ad() * c.template cast<S>()).eval();
     };
   }
