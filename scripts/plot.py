@@ -70,7 +70,7 @@ def spline_fit(data, png):
     err.set_xlabel("t [s]")
     err.set_title("errors of the fit")
     err.legend(fontsize=8)
-    fig.suptitle("Cubic B-spline on SE3 fitted to noisy samples (liekit::fit_bspline)")
+    fig.suptitle("Cubic B-spline on SE3 fitted to noisy samples (liekit::spline::fit_bspline)")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
