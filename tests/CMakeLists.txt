@@ -18,25 +18,55 @@ set(LIEKIT_SANITIZE_O1_TESTS test_fixed_lag test_eskf)
 # run in ctest as smoke tests.
 option(LIEKIT_TESTS_O2 "Compile the tests at -O2 in Release builds (build time)" ON)
 
-# liekit_add_test(<name> [GMOCK] [SOURCE <file>] [LIBRARIES <lib>...])
-#   Builds tests/<name>.cpp (or SOURCE) against liekit::liekit and GTest::gtest_main (and
-#   GTest::gmock with GMOCK), and registers each gtest case with CTest.
+# One test executable per component, built from that component's test files.  In the
+# sanitizer build the files of an executable compile as unity units of up to four files
+# (LIEKIT_TEST_UNITY): there the code the files share (the groups, the solvers, gtest) costs
+# more than the files' own, and one unit instantiates it once: 25 % to 30 % less compile time
+# (docs/architecture.md).  At -O2 the cost is in the inlining at each call, which a unit does
+# not share, so the Release build compiles the files one by one.  Each test file keeps its
+# helpers in a namespace named after it, so that the files of a unit do not collide.
+if(LIEKIT_SANITIZE)
+  set(_liekit_test_unity_default ON)
+else()
+  set(_liekit_test_unity_default OFF)
+endif()
+option(LIEKIT_TEST_UNITY "Compile the test files of an executable as unity units"
+       ${_liekit_test_unity_default})
+
+# liekit_add_test(<name> [GMOCK] [SOURCES <file>...] [LIBRARIES <lib>...]
+#                 [INCLUDE_DIRECTORIES <dir>...])
+#   Builds the SOURCES (default <name>.cpp; missing files are skipped, so a list can be
+#   written ahead of the code) against liekit::liekit and GTest::gtest_main (and GTest::gmock
+#   with GMOCK), and registers each gtest case with CTest as <name>.<Suite>.<Case>.
 function(liekit_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "GMOCK" "SOURCE" "LIBRARIES")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "GMOCK" "" "SOURCES;LIBRARIES;INCLUDE_DIRECTORIES")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "liekit_add_test(${name}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
   endif()
-  if(NOT arg_SOURCE)
-    set(arg_SOURCE ${name}.cpp)
+  if(NOT arg_SOURCES)
+    set(arg_SOURCES ${name}.cpp)
+  endif()
+  set(sources "")
+  foreach(source IN LISTS arg_SOURCES)
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${source}")
+      list(APPEND sources ${source})
+    endif()
+  endforeach()
+  if(NOT sources)
+    return()
   endif()
 
-  add_executable(${name} ${arg_SOURCE})
+  add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE liekit::liekit GTest::gtest_main ${arg_LIBRARIES})
   if(arg_GMOCK)
     target_link_libraries(${name} PRIVATE GTest::gmock)
   endif()
+  target_include_directories(${name} PRIVATE ${arg_INCLUDE_DIRECTORIES})
   target_compile_definitions(${name} PRIVATE
     LIEKIT_SHARED_DATA_DIR="${LIEKIT_SHARED_DATA_DIR}")
+  if(LIEKIT_TEST_UNITY)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  endif()
   if(LIEKIT_SANITIZE)
     # the shorter typed-test lists of test_kit.hpp (the Release build runs the full ones)
     target_compile_definitions(${name} PRIVATE LIEKIT_TEST_LITE=1)
@@ -56,7 +86,7 @@ function(liekit_add_test name)
   # PRE_TEST: the test list is read when ctest runs, not as a build step, so a
   # test binary that fails to start (e.g. under a sanitizer) is reported as a
   # failing test instead of breaking the build.
-  # Test names are "<file>.<Suite>.<Case>", so `ctest -R test_groups` selects a file.
+  # `ctest -R tests_posegraph` selects an executable.
   gtest_discover_tests(${name}
     TEST_PREFIX "${name}."
     DISCOVERY_MODE PRE_TEST
@@ -64,51 +94,68 @@ function(liekit_add_test name)
     PROPERTIES LABELS unit TIMEOUT 600)
 endfunction()
 
-# Add <name> if tests/<name>.cpp exists; extra arguments go to liekit_add_test.
-function(liekit_add_test_if_present name)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp")
-    liekit_add_test(${name} ${ARGN})
-  endif()
-endfunction()
-
-# --- core --------------------------------------------------------------------
-liekit_add_test_if_present(test_numerics)
-liekit_add_test_if_present(test_groups)
-liekit_add_test_if_present(test_jacobians)
-liekit_add_test_if_present(test_accuracy)
-liekit_add_test_if_present(test_conversions)
-liekit_add_test_if_present(test_map)
-liekit_add_test_if_present(test_bundle)
-liekit_add_test_if_present(test_numerical_diff)
-liekit_add_test_if_present(test_bspline)
-# Dynamics: integrators, Magnus, sensitivity (ode.hpp); linearization (dynamics.hpp);
-# Gaussians on groups and their propagation (estimation/gaussian.hpp, core only)
-liekit_add_test_if_present(test_ode)
-liekit_add_test_if_present(test_gaussian)
-
-# --- optim (dense Levenberg-Marquardt: Eigen only) ----------------------------------
-liekit_add_test_if_present(test_lm_dense)
-# The ADMM QP (optim/qp.hpp, the MPC's solver)
-liekit_add_test_if_present(test_qp LIBRARIES liekit::optim)
-# B-spline fitting (spline/fit.hpp) solves with the sparse LM
-liekit_add_test_if_present(test_spline_fit LIBRARIES liekit::spline)
-liekit_add_test_if_present(test_bezier LIBRARIES liekit::spline)
-# Control: the system models, geometric PD and attitude controllers, MPC
-liekit_add_test_if_present(test_control_models LIBRARIES liekit::control)
-liekit_add_test_if_present(test_pd_control LIBRARIES liekit::control)
-liekit_add_test_if_present(test_attitude_control LIBRARIES liekit::control)
-liekit_add_test_if_present(test_quadrotor LIBRARIES liekit::control)
-liekit_add_test_if_present(test_mpc LIBRARIES liekit::control)
-if(TARGET test_mpc)  # the scenarios it shares with bench_control and the unicycle example
-  target_include_directories(test_mpc PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")
+set(_liekit_benchmarks_dir "${PROJECT_SOURCE_DIR}/benchmarks")  # shared readers and scenarios
+set(_liekit_with_ceres OFF)
+if(TARGET liekit::ceres)
+  set(_liekit_with_ceres ON)
 endif()
-# Pose graphs: g2o files, synthetic graphs, initialization, SE-Sync objective, factors
-liekit_add_test_if_present(test_g2o LIBRARIES liekit::posegraph)
-liekit_add_test_if_present(test_g2o_fuzz LIBRARIES liekit::posegraph)
-if(TARGET test_g2o_fuzz)
-  target_compile_definitions(test_g2o_fuzz PRIVATE
+# The test files that need Ceres (ceres::Jet residuals, the Ceres manifolds) are left out of
+# their executables without it.
+macro(liekit_ceres_sources var)
+  if(_liekit_with_ceres)
+    list(APPEND ${var} ${ARGN})
+  endif()
+endmacro()
+
+# --- core: groups, Jacobians, Map, Bundle, numerics, ODEs, Gaussians ----------------------
+liekit_add_test(tests_core SOURCES
+  test_groups.cpp test_numerics.cpp test_accuracy.cpp test_conversions.cpp
+  test_jacobians.cpp test_numerical_diff.cpp test_map.cpp test_bundle.cpp
+  test_ode.cpp test_gaussian.cpp)
+
+# --- optim: dense and sparse LM, problems over groups, losses, covariances, NIST ----------
+set(_optim test_lm_dense.cpp)
+liekit_ceres_sources(_optim test_optim_problem.cpp test_lm_sparse.cpp test_optim_groups.cpp
+  test_loss.cpp test_covariance.cpp test_nist_solve.cpp)
+liekit_add_test(tests_optim SOURCES ${_optim} LIBRARIES liekit::optim
+  INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
+if(_liekit_with_ceres)
+  target_link_libraries(tests_optim PRIVATE liekit::ceres)
+  # The sparse LM tests on the Eigen SimplicialLDLT fallback, as built without SuiteSparse
+  # (not in the sanitizer build: the same code paths as tests_optim but the factorization).
+  if(LIEKIT_OPTIM_CHOLMOD AND NOT LIEKIT_SANITIZE)
+    liekit_add_test(test_lm_sparse_eigen SOURCES test_lm_sparse.cpp LIBRARIES liekit::ceres)
+  endif()
+endif()
+# The ADMM QP (optim/qp.hpp) on its own: it redefines eigen_assert to count heap allocations.
+liekit_add_test(test_qp LIBRARIES liekit::optim)
+
+# --- spline: B-splines, Bezier curves, fitting, splines over ceres::Jet -------------------
+set(_spline test_bspline.cpp test_bezier.cpp test_spline_fit.cpp)
+liekit_ceres_sources(_spline test_spline_jet.cpp)
+liekit_add_test(tests_spline SOURCES ${_spline} LIBRARIES liekit::spline)
+if(_liekit_with_ceres)
+  target_link_libraries(tests_spline PRIVATE liekit::ceres)
+endif()
+
+# --- control: system models, geometric PD and attitude controllers, quadrotor, MPC -------
+liekit_add_test(tests_control SOURCES
+  test_control_models.cpp test_pd_control.cpp test_attitude_control.cpp test_quadrotor.cpp
+  test_mpc.cpp
+  LIBRARIES liekit::control INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
+
+# --- posegraph: g2o files, synthetic graphs, initialization, factors, solves --------------
+set(_posegraph test_g2o.cpp test_g2o_fuzz.cpp test_posegraph_synthetic.cpp
+  test_posegraph_init.cpp test_posegraph_factors.cpp)
+liekit_ceres_sources(_posegraph test_posegraph_solve.cpp test_marginalization.cpp)
+liekit_add_test(tests_posegraph SOURCES ${_posegraph} LIBRARIES liekit::posegraph
+  INCLUDE_DIRECTORIES "${CMAKE_CURRENT_SOURCE_DIR}")
+if(TARGET tests_posegraph)
+  target_compile_definitions(tests_posegraph PRIVATE
     LIEKIT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
-  target_include_directories(test_g2o_fuzz PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  if(_liekit_with_ceres)
+    target_link_libraries(tests_posegraph PRIVATE liekit::ceres)
+  endif()
 endif()
 # The libFuzzer target (clang only; hour-long runs outside CI: docs/posegraph.md).
 option(LIEKIT_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
@@ -118,54 +165,24 @@ if(LIEKIT_BUILD_FUZZERS)
   target_compile_options(fuzz_g2o PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_g2o PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
-liekit_add_test_if_present(test_posegraph_synthetic LIBRARIES liekit::posegraph)
-liekit_add_test_if_present(test_posegraph_init LIBRARIES liekit::posegraph)
-liekit_add_test_if_present(test_posegraph_factors LIBRARIES liekit::posegraph)
-# Problems over groups, the sparse LM, covariances (autodiff residuals need ceres/jet.h)
-if(TARGET liekit::ceres)
-  liekit_add_test_if_present(test_optim_problem LIBRARIES liekit::optim liekit::ceres)
-  liekit_add_test_if_present(test_lm_sparse LIBRARIES liekit::optim liekit::ceres)
-  # The same tests on the Eigen SimplicialLDLT fallback, as built without SuiteSparse.
-  # (not in the sanitizer build: the same code paths as test_lm_sparse but the factorization)
-  if(TARGET test_lm_sparse AND LIEKIT_OPTIM_CHOLMOD AND NOT LIEKIT_SANITIZE)
-    liekit_add_test(test_lm_sparse_eigen SOURCE test_lm_sparse.cpp LIBRARIES liekit::ceres)
-  endif()
-  liekit_add_test_if_present(test_optim_groups LIBRARIES liekit::optim liekit::ceres)
-  liekit_add_test_if_present(test_loss LIBRARIES liekit::optim liekit::ceres)
-  liekit_add_test_if_present(test_marginalization LIBRARIES liekit::posegraph liekit::ceres)
-  liekit_add_test_if_present(test_posegraph_solve LIBRARIES liekit::posegraph liekit::ceres)
-  liekit_add_test_if_present(test_fixed_lag LIBRARIES liekit::posegraph liekit::ceres)
-  liekit_add_test_if_present(test_covariance LIBRARIES liekit::optim liekit::ceres)
-  # B-splines over ceres::Jet: tangent and raw-coefficient Jets, under AutoDiffCostFunction
-  liekit_add_test_if_present(test_spline_jet LIBRARIES liekit::ceres)
-  # Linearization A, B, E analytic, numerical and by ceres::Jet (dynamics.hpp)
-  liekit_add_test_if_present(test_linearization LIBRARIES liekit::ceres)
-  # Attitude filters on BROAD data (skip without ../shared), IMU preintegration factors
-  liekit_add_test_if_present(test_attitude LIBRARIES liekit::estimation)
-  liekit_add_test_if_present(test_eskf LIBRARIES liekit::estimation)
-  foreach(_broad_test test_attitude test_eskf)  # the BROAD reader and recipes (benchmarks/broad)
-    if(TARGET ${_broad_test})
-      target_include_directories(${_broad_test} PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")
-    endif()
-  endforeach()
-  liekit_add_test_if_present(test_preintegration LIBRARIES liekit::estimation liekit::ceres)
-  liekit_add_test_if_present(test_nist_solve LIBRARIES liekit::optim liekit::ceres)
-  if(TARGET test_nist_solve)
-    target_include_directories(test_nist_solve PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")
-  endif()
-endif()
 
-# --- component ceres -----------------------------------------------------------
-if(TARGET liekit::ceres)
-  liekit_add_test_if_present(test_jet LIBRARIES liekit::ceres)
-  liekit_add_test_if_present(test_ceres GMOCK LIBRARIES liekit::ceres)
-  # NIST StRD reader and models (benchmarks/nist), checked with ceres::Jet
-  liekit_add_test_if_present(test_nist_data LIBRARIES liekit::ceres)
-  if(TARGET test_nist_data)
-    target_include_directories(test_nist_data PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")
-  endif()
+if(_liekit_with_ceres)
+  # Fixed-lag smoothing on its own: it keeps -O1 under the sanitizers (run time).
+  liekit_add_test(test_fixed_lag LIBRARIES liekit::posegraph liekit::ceres)
+
+  # --- estimation: attitude filters on BROAD data (skip without ../shared), preintegration
+  liekit_add_test(tests_estimation SOURCES test_attitude.cpp test_preintegration.cpp
+    LIBRARIES liekit::estimation liekit::ceres INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
+  # The ESKF on its own: it keeps -O1 under the sanitizers (run time).
+  liekit_add_test(test_eskf LIBRARIES liekit::estimation
+    INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
+
+  # --- ceres: group operations over ceres::Jet, the manifolds and costs, NIST models
+  liekit_add_test(tests_ceres GMOCK SOURCES test_jet.cpp test_ceres.cpp test_nist_data.cpp
+    test_linearization.cpp
+    LIBRARIES liekit::ceres INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
 else()
-  message(STATUS "liekit: skipping test_jet and test_ceres (Ceres Solver 2.1 not found)")
+  message(STATUS "liekit: skipping the tests that need Ceres Solver 2.1 (not found)")
 endif()
 
 # --- layers: which headers may include which (docs/architecture.md) ----------------------

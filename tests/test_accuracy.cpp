@@ -14,7 +14,7 @@
 
 #include "test_kit.hpp"
 
-namespace {
+namespace test_accuracy {
 
 using namespace liekit_test;
 
@@ -161,4 +161,4 @@ TEST(Accuracy, ReferencesAreSelfConsistent) {
   }
 }
 
-}  // namespace
+}  // namespace test_accuracy

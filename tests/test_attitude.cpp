@@ -20,7 +20,7 @@
 #include "liekit/estimation/imu.hpp"
 #include "liekit/estimation/mahony.hpp"
 
-namespace {
+namespace test_attitude {
 
 namespace fs = std::filesystem;
 namespace est = liekit::estimation;
@@ -534,4 +534,4 @@ TEST(Broad, SO3AndS3AgreeOnTrial01) {
   }
 }
 
-}  // namespace
+}  // namespace test_attitude

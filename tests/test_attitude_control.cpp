@@ -15,7 +15,7 @@
 #include <type_traits>
 #include <utility>
 
-namespace {
+namespace test_attitude_control {
 
 using namespace liekit;
 using namespace liekit::control;
@@ -312,7 +312,12 @@ void check_random_starts(const RigidBody& body, const Ctrl& ctrl, double T, unsi
   std::uniform_real_distribution<double> rate(-2.0, 2.0);
   const WobblingReference ref;
   auto f = closed_loop(body, ctrl, ref);
-  for (int trial = 0; trial < 50; ++trial) {
+#ifndef LIEKIT_TEST_LITE
+  const int trials = 50;
+#else
+  const int trials = 10;  // the sanitizer build: the same code path, fewer starts
+#endif
+  for (int trial = 0; trial < trials; ++trial) {
     const State x0 = make_state(SO3d::Random(rng), Vec3(rate(rng), rate(rng), rate(rng)));
     const State x = ode::integrate<ode::RKMK4>(f, 0.0, x0, T, static_cast<int>(T / 0.01));
     const AttitudeReference r = ref(T);
@@ -521,4 +526,4 @@ TEST(AttitudeControl, NanPropagates) {
   EXPECT_TRUE(dir.torque(SO3d::Identity(), Vec3::Zero(), ref).array().isNaN().any());
 }
 
-}  // namespace
+}  // namespace test_attitude_control

@@ -15,7 +15,7 @@
 #include "liekit/numerical_diff.hpp"
 #include "liekit/spline/bezier.hpp"
 
-namespace {
+namespace test_bezier {
 
 using liekit::R3d;
 using liekit::SE2d;
@@ -393,4 +393,4 @@ TEST(Bezier, RejectsBadInput) {
   EXPECT_THROW(Q::quadratic(x[0], SO3d::Tangent::Zero(), x[1], 2.0, 1.0), std::invalid_argument);
 }
 
-}  // namespace
+}  // namespace test_bezier

@@ -32,7 +32,7 @@
 #include "liekit/spline.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_bspline {
 
 using namespace liekit_test;
 using liekit::spline::BSpline;
@@ -843,4 +843,4 @@ TEST(BSpline, EvalSegmentIsTheUniformSegment) {
   check_eval_segment<5>(urbg);
 }
 
-}  // namespace
+}  // namespace test_bspline

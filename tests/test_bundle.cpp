@@ -18,7 +18,7 @@
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 
-namespace {
+namespace test_bundle {
 
 using namespace liekit;  // the group aliases (SE3d, ...) read as in user code
 
@@ -499,4 +499,4 @@ TEST(BundleParts, NormalizeIsPartwise) {
   EXPECT_TRUE(Near(m.get<0>().coeffs(), ref.get<0>().coeffs(), 1e-14));
 }
 
-}  // namespace
+}  // namespace test_bundle

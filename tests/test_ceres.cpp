@@ -19,7 +19,7 @@
 #include "liekit/posegraph/synthetic.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_ceres {
 
 using namespace liekit_test;
 using ceres::Vector;
@@ -508,4 +508,4 @@ TEST(CeresSolve, TangentAutodiffPoseGraphMatchesAnalytic) {
   }
 }
 
-}  // namespace
+}  // namespace test_ceres

@@ -7,7 +7,7 @@
 #include <liekit/ode.hpp>
 #include <random>
 
-namespace {
+namespace test_control_models {
 
 using namespace liekit;
 using namespace liekit::control;
@@ -97,4 +97,4 @@ TEST(ControlModels, CarTurnsOnItsCircle) {
   EXPECT_NEAR(x.log()(2), M_PI / 2, 1e-9);
 }
 
-}  // namespace
+}  // namespace test_control_models

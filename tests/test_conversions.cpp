@@ -8,7 +8,7 @@
 
 #include "test_kit.hpp"
 
-namespace {
+namespace test_conversions {
 
 using namespace liekit_test;
 using liekit::S3d;
@@ -253,4 +253,4 @@ TYPED_TEST(Conversions, RigidMotionParts) {
                std::invalid_argument);
 }
 
-}  // namespace
+}  // namespace test_conversions

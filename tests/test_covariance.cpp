@@ -25,7 +25,7 @@
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/problem.hpp"
 
-namespace {
+namespace test_covariance {
 
 using Eigen::MatrixXd;
 using Eigen::Vector2d;
@@ -499,4 +499,4 @@ TEST(Covariance, MonteCarlo) {
   }
 }
 
-}  // namespace
+}  // namespace test_covariance

@@ -15,7 +15,7 @@
 #include "liekit/estimation/eskf.hpp"
 #include "liekit/numerical_diff.hpp"
 
-namespace {
+namespace test_eskf {
 
 using Eigen::Vector3d;
 using liekit::S3d;
@@ -276,4 +276,4 @@ TEST(Eskf, BroadTrials) {
   EXPECT_GE(better6, 3);
 }
 
-}  // namespace
+}  // namespace test_eskf

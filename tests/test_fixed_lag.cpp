@@ -22,7 +22,7 @@
 #include "liekit/se2.hpp"
 #include "liekit/se3.hpp"
 
-namespace {
+namespace test_fixed_lag {
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -517,4 +517,4 @@ TEST(FixedLag, BadInputThrows) {
   EXPECT_LT(s.pose(4).rminus(z * z * z * z).norm(), 1e-9);
 }
 
-}  // namespace
+}  // namespace test_fixed_lag

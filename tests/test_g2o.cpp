@@ -21,7 +21,7 @@
 #include "liekit/se2.hpp"
 #include "liekit/se3.hpp"
 
-namespace {
+namespace test_g2o {
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -730,4 +730,4 @@ TEST(G2oBenchmarkFiles, IntelRoundTrip) {
   expect_same_graph(file.graph, again.graph, 1e-15);  // 17 digits; theta -> (cos, sin) ~ 1 eps
 }
 
-}  // namespace
+}  // namespace test_g2o

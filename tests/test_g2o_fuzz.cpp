@@ -14,7 +14,7 @@
 
 #include "fuzz/g2o_check.hpp"
 
-namespace {
+namespace test_g2o_fuzz {
 
 std::vector<std::string> seeds() {
   std::vector<std::string> out;
@@ -122,4 +122,4 @@ TEST(G2oFuzz, MutatedFilesAreReadOrRejectedCleanly) {
   std::printf("g2o fuzz: %d accepted, %d rejected\n", accepted, rejected);
 }
 
-}  // namespace
+}  // namespace test_g2o_fuzz

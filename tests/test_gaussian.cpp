@@ -19,7 +19,7 @@
 #include "liekit/liekit.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_gaussian {
 
 using liekit::Bundle;
 using liekit::SE2d;
@@ -377,4 +377,4 @@ TEST(Gaussian, NanPropagatesToTheResult) {
   EXPECT_THROW(est::propagate_unscented(g, f, {1.0, 0.0, -3.0}), std::invalid_argument);
 }
 
-}  // namespace
+}  // namespace test_gaussian

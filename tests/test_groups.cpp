@@ -6,7 +6,7 @@
 
 #include "test_kit.hpp"
 
-namespace {
+namespace test_groups {
 
 using namespace liekit_test;
 
@@ -244,4 +244,4 @@ TYPED_TEST(Groups, RandomIsSeededAndOnTheGroup) {
   }
 }
 
-}  // namespace
+}  // namespace test_groups

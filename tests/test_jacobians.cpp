@@ -8,7 +8,7 @@
 
 #include "test_kit.hpp"
 
-namespace {
+namespace test_jacobians {
 
 using namespace liekit_test;
 
@@ -260,4 +260,4 @@ TYPED_TEST(Jacobians, LeftJacobians) {
   }
 }
 
-}  // namespace
+}  // namespace test_jacobians

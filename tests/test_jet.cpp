@@ -21,7 +21,7 @@
 #include "liekit/liekit.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_jet {
 
 using namespace liekit;  // the group aliases (SE3d, ...) read as in user code
 
@@ -392,4 +392,4 @@ TEST(JetCeres, AutoDiffCostOverMappedSE3Blocks) {
   }
 }
 
-}  // namespace
+}  // namespace test_jet

@@ -21,6 +21,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <type_traits>
@@ -64,26 +65,25 @@ struct RebindAll<std::tuple<G...>, T> {
 };
 using FloatGroupsTuple = RebindAll<DoubleGroupsTuple, float>::type;
 
-// Release: every group over double and float.  The sanitizer build (LIEKIT_TEST_LITE) keeps
-// every group in double and one in float: it looks for memory and undefined-behaviour errors,
-// which do not depend on the scalar, and the float instantiations were a third of its compile
-// time.
+// Release: every group over double and float.  The sanitizer build (LIEKIT_TEST_LITE) looks
+// for memory and undefined-behaviour errors, which depend on the code paths, not on the values:
+// it keeps one group of each shape (rotation matrix, unit quaternion, rigid motion, planar
+// motion, product) in double and one in float, for the float thresholds.  The groups it leaves
+// out (U1, SO2, Rn, the three-part Bundle) are parts of those or the same code on fewer
+// coefficients.
 #ifndef LIEKIT_TEST_LITE
+inline constexpr bool kLite = false;
 using AllGroupsTuple = Concat<DoubleGroupsTuple, FloatGroupsTuple>::tuple;
-#else
-using AllGroupsTuple = Concat<DoubleGroupsTuple, std::tuple<liekit::SE3f>>::tuple;
-#endif
-using AllGroups = Concat<AllGroupsTuple>::type;
-
-// Suites that need double (Jets, Ceres, splines) run every group over double; the sanitizer
-// build keeps one group of each shape (rotation matrix, rigid motion, planar, product), since
-// its suites look for memory errors, not for group-specific values.
-#ifndef LIEKIT_TEST_LITE
 using DoubleGroups = Concat<DoubleGroupsTuple>::type;
 #else
+inline constexpr bool kLite = true;
+using AllGroupsTuple = std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d,
+                                  liekit::Bundle<liekit::SE3d, liekit::R3d>, liekit::SE3f>;
+// Suites that need double (Jets, Ceres, splines): the same shapes but the quaternion.
 using DoubleGroups = ::testing::Types<liekit::SO3d, liekit::SE3d, liekit::SE2d,
                                       liekit::Bundle<liekit::SE3d, liekit::R3d>>;
 #endif
+using AllGroups = Concat<AllGroupsTuple>::type;
 
 // The groups of a list that satisfy Pred, in order.
 template <template <class> class Pred, class Tuple>
@@ -191,16 +191,37 @@ double strict_rel_err(const Eigen::MatrixBase<A>& got, const Eigen::MatrixBase<B
   return static_cast<double>(n > R(0) ? (g - r).norm() / n : g.norm());
 }
 
+// The failure messages are built by non-template functions on dynamic long-double copies, so
+// that each assertion's expression type instantiates a cast, not Eigen's printer.
+using MatrixXld = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+
+inline std::string describe_got_ref(const MatrixXld& got, const MatrixXld& ref) {
+  const Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ";\n", "[", "]");
+  std::ostringstream os;
+  os << "\n got:\n" << got.format(fmt) << "\n ref:\n" << ref.format(fmt);
+  return os.str();
+}
+
+inline std::string describe_pair(const MatrixXld& x, const MatrixXld& y) {
+  const Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ", ", "", "", "(", ")");
+  std::ostringstream os;
+  os << "x = " << x.transpose().format(fmt) << "\n y = " << y.transpose().format(fmt);
+  return os.str();
+}
+
 // gtest assertion: rel_err(got, ref) <= tol, printing both on failure.
 template <class A, class B>
 ::testing::AssertionResult MatrixNear(const Eigen::MatrixBase<A>& got,
                                       const Eigen::MatrixBase<B>& ref, double tol) {
-  const double e = rel_err(got, ref);
+  const MatrixXld g = got.template cast<long double>();
+  const MatrixXld r = ref.template cast<long double>();
+  if (g.rows() != r.rows() || g.cols() != r.cols()) {
+    return ::testing::AssertionFailure() << "sizes differ" << describe_got_ref(g, r);
+  }
+  const double e = static_cast<double>((g - r).norm() / std::max<long double>(1, r.norm()));
   if (e <= tol) return ::testing::AssertionSuccess();
-  Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ";\n", "[", "]");
-  return ::testing::AssertionFailure() << "relative error " << e << " > " << tol << "\n got:\n"
-                                       << got.format(fmt) << "\n ref:\n"
-                                       << ref.format(fmt);
+  return ::testing::AssertionFailure()
+         << "relative error " << e << " > " << tol << describe_got_ref(g, r);
 }
 
 // Two group elements agree when their right difference is small: |y (-) x| <= tol.  For the
@@ -209,13 +230,11 @@ template <class A, class B>
 template <class X, class Y>
 ::testing::AssertionResult GroupNear(const liekit::LieGroupBase<X>& x,
                                      const liekit::LieGroupBase<Y>& y, double tol) {
-  const auto d = x.rminus(y);
-  const double e = static_cast<double>(d.norm());
+  const double e = static_cast<double>(x.rminus(y).norm());
   if (e <= tol) return ::testing::AssertionSuccess();
-  Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ", ", "", "", "(", ")");
-  return ::testing::AssertionFailure()
-         << "|x (-) y| = " << e << " > " << tol << "\n x = " << x.coeffs().transpose().format(fmt)
-         << "\n y = " << y.coeffs().transpose().format(fmt);
+  return ::testing::AssertionFailure() << "|x (-) y| = " << e << " > " << tol << "\n "
+                                       << describe_pair(x.coeffs().template cast<long double>(),
+                                                        y.coeffs().template cast<long double>());
 }
 
 // Bitwise-equal coefficients: two computations that must take the same path (a Jacobian
@@ -225,9 +244,8 @@ template <class X, class Y>
 ::testing::AssertionResult SameCoeffs(const liekit::LieGroupBase<X>& x,
                                       const liekit::LieGroupBase<Y>& y) {
   if (x.coeffs() == y.coeffs()) return ::testing::AssertionSuccess();
-  Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ", ", "", "", "(", ")");
-  return ::testing::AssertionFailure() << "x = " << x.coeffs().transpose().format(fmt)
-                                       << "\n y = " << y.coeffs().transpose().format(fmt);
+  return ::testing::AssertionFailure() << describe_pair(x.coeffs().template cast<long double>(),
+                                                        y.coeffs().template cast<long double>());
 }
 
 // ---- numerical derivatives on manifolds ------------------------------------------------

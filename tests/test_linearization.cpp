@@ -22,7 +22,7 @@
 #include "liekit/ode.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_linearization {
 
 using liekit::Bundle;
 using liekit::R3d;
@@ -341,4 +341,4 @@ TEST(OdeOverJet, DerivativeOfTheFlowIsTheSensitivity) {
   EXPECT_GT((dx - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 0.1);  // not trivial
 }
 
-}  // namespace
+}  // namespace test_linearization

@@ -31,7 +31,7 @@
 
 #include "liekit/optim/lm_dense.hpp"
 
-namespace {
+namespace test_lm_dense {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -897,4 +897,4 @@ TEST(LmDense, GtolEndsOnAFlatGradient) {
   EXPECT_NEAR(summary.final_cost, c.f_star / 2, kMinpackTol * c.f_star / 2);
 }
 
-}  // namespace
+}  // namespace test_lm_dense

@@ -16,7 +16,7 @@
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 
-namespace {
+namespace test_lm_sparse {
 
 using liekit::R1d;
 using liekit::SE2d;
@@ -346,4 +346,4 @@ TEST(LmSparse, IterationCapAndOptionChecks) {
   EXPECT_THROW(optim::solve_sparse(empty), std::invalid_argument);
 }
 
-}  // namespace
+}  // namespace test_lm_sparse

@@ -17,7 +17,7 @@
 #include "liekit/optim/problem.hpp"
 #include "liekit/optim/residuals.hpp"
 
-namespace {
+namespace test_loss {
 
 using liekit::SE2d;
 using liekit::optim::CauchyLoss;
@@ -200,4 +200,4 @@ TEST(Loss, RobustLineFitResistsOutliersAndAgreesWithCeres) {
   EXPECT_LT((cauchy - ceres_cauchy).norm(), 1e-7);
 }
 
-}  // namespace
+}  // namespace test_loss

@@ -19,7 +19,7 @@
 #include "liekit/liekit.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_map {
 
 using namespace liekit;  // the group aliases (SE3d, ...) read as in user code
 
@@ -569,4 +569,4 @@ TEST(MapAccessors, SE2TranslationAndRnVectorWriteMemory) {
   EXPECT_TRUE(raw.sentinels_intact() && rv.sentinels_intact());
 }
 
-}  // namespace
+}  // namespace test_map

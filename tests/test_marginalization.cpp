@@ -19,7 +19,7 @@
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 
-namespace {
+namespace test_marginalization {
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -456,4 +456,4 @@ TEST(Marginalization, BadInputIsRejected) {
   EXPECT_THROW(marginalize_local<SE2d>(p, {vb.index}), std::invalid_argument);
 }
 
-}  // namespace
+}  // namespace test_marginalization

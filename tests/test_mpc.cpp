@@ -15,7 +15,7 @@
 
 #include "control_scenarios.hpp"
 
-namespace {
+namespace test_mpc {
 
 using namespace liekit;
 using namespace liekit::control;
@@ -334,4 +334,4 @@ TEST(Mpc, BadProblemsGetAClearStatus) {
   EXPECT_EQ(bad.info().status, MpcStatus::InvalidInput);
 }
 
-}  // namespace
+}  // namespace test_mpc

@@ -23,7 +23,7 @@
 
 #include "nist/nist.hpp"
 
-namespace {
+namespace test_nist_data {
 
 namespace fs = std::filesystem;
 namespace nist = liekit::nist;
@@ -408,4 +408,4 @@ TEST(NistScore, Lre) {
   EXPECT_EQ(nist::lre(Eigen::Vector2d(1.0, 2.0), Eigen::Vector3d(1.0, 2.0, 3.0)), 0.0);
 }
 
-}  // namespace
+}  // namespace test_nist_data

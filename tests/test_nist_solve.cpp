@@ -24,7 +24,7 @@
 #include "nist/lm.hpp"
 #include "nist/nist.hpp"
 
-namespace {
+namespace test_nist_solve {
 
 namespace fs = std::filesystem;
 namespace nist = liekit::nist;
@@ -172,4 +172,4 @@ INSTANTIATE_TEST_SUITE_P(Quick, NistSolveSparse,
                                           testing::Values(1, 2)),
                          case_name);
 
-}  // namespace
+}  // namespace test_nist_solve

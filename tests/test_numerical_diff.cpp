@@ -7,7 +7,7 @@
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 
-namespace {
+namespace test_numerical_diff {
 
 using liekit::Side;
 
@@ -89,4 +89,4 @@ TYPED_TEST(NumericalDiff, LeftAndRightAgreeThroughAdjoints) {
   }
 }
 
-}  // namespace
+}  // namespace test_numerical_diff

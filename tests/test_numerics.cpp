@@ -23,7 +23,7 @@
 
 #include "test_kit.hpp"
 
-namespace {
+namespace test_numerics {
 
 using namespace liekit_test;
 using liekit::detail::RotationCoeffs;
@@ -327,4 +327,4 @@ TEST(NumericsTables, TruncationBelowRoundoffAtThreshold) {
             eps);
 }
 
-}  // namespace
+}  // namespace test_numerics

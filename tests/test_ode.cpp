@@ -27,7 +27,7 @@
 #include "liekit/ode.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_ode {
 
 using namespace liekit;
 using liekit_test::GroupNear;
@@ -487,4 +487,4 @@ TEST(OdeFloat, RKMK4InSinglePrecision) {
   EXPECT_FALSE(GroupNear(x.cast<double>(), p.exact(1.0), 1e-9));  // float, not double
 }
 
-}  // namespace
+}  // namespace test_ode

@@ -36,7 +36,7 @@
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/problem.hpp"
 
-namespace {
+namespace test_optim_groups {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
@@ -471,4 +471,4 @@ TEST(OptimGroups, PointSetRegistration) {
   }
 }
 
-}  // namespace
+}  // namespace test_optim_groups

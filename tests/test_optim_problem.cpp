@@ -12,7 +12,7 @@
 #include "liekit/optim/problem.hpp"
 #include "liekit/optim/residuals.hpp"
 
-namespace {
+namespace test_optim_problem {
 
 using liekit::Bundle;
 using liekit::R3d;
@@ -229,4 +229,4 @@ TEST(OptimProblem, FactoriesValidate) {
   EXPECT_EQ(problem.num_residual_blocks(), 1);
 }
 
-}  // namespace
+}  // namespace test_optim_problem

@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-namespace {
+namespace test_pd_control {
 
 using namespace liekit;
 using namespace liekit::control;
@@ -252,4 +252,4 @@ TEST(PdTracking, SplineUnderBoundedDisturbance) {
   }
 }
 
-}  // namespace
+}  // namespace test_pd_control

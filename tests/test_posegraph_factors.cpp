@@ -15,7 +15,7 @@
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/factors.hpp"
 
-namespace {
+namespace test_posegraph_factors {
 
 using liekit::R3d;
 using liekit::SE3d;
@@ -283,4 +283,4 @@ TEST(StereoLandmark, BundleAdjustmentRecoversTruth) {
   EXPECT_GT(mahalanobis, 0.0);
 }
 
-}  // namespace
+}  // namespace test_posegraph_factors

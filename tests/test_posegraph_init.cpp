@@ -23,7 +23,7 @@
 #include "liekit/posegraph/synthetic.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_posegraph_init {
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -490,4 +490,4 @@ TEST(ChordalInitial, BadIndicesThrow) {
   EXPECT_TRUE(liekit_test::SameCoeffs(x[0], one.initial[0]));
 }
 
-}  // namespace
+}  // namespace test_posegraph_init

@@ -20,7 +20,7 @@
 #include "liekit/posegraph/sesync.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 
-namespace {
+namespace test_posegraph_solve {
 
 namespace pg = liekit::posegraph;
 namespace optim = liekit::optim;
@@ -204,9 +204,17 @@ TEST_P(SharedFile, LiekitAndCeresReachTheSameCost) {
   }
 }
 
+#ifndef LIEKIT_TEST_LITE
 INSTANTIATE_TEST_SUITE_P(All, SharedFile,
                          ::testing::Values("input_M3500_g2o.g2o", "intel.g2o", "sphere2500.g2o",
                                            "parking-garage.g2o", "tinyGrid3D.g2o"));
+#else
+// The sanitizer build leaves out parking-garage, its slowest (36 s there): sphere2500 and
+// tinyGrid3D take the same 3D code paths.
+INSTANTIATE_TEST_SUITE_P(All, SharedFile,
+                         ::testing::Values("input_M3500_g2o.g2o", "intel.g2o", "sphere2500.g2o",
+                                           "tinyGrid3D.g2o"));
+#endif
 
 TEST(PosegraphSolve, LiekitAndCeresReachTheSameCostOnGeneratedGraphs) {
   pg::GeneratorOptions o;
@@ -249,4 +257,4 @@ TEST(PosegraphSolve, SesyncOptimumGarage) {
   certified<SE3d>("parking-garage.g2o", 1.263);
 }
 
-}  // namespace
+}  // namespace test_posegraph_solve

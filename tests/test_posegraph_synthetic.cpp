@@ -19,7 +19,7 @@
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 
-namespace {
+namespace test_posegraph_synthetic {
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -485,4 +485,4 @@ TEST(Generators, GraphsSolveToTheirNoiseLevel) {
   expect_chi2_consistent(pg::make_graph<SE3d>(o).graph);
 }
 
-}  // namespace
+}  // namespace test_posegraph_synthetic

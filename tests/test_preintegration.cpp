@@ -18,7 +18,7 @@
 #include "liekit/optim/lm_sparse.hpp"
 #include "test_kit.hpp"
 
-namespace {
+namespace test_preintegration {
 
 namespace est = liekit::estimation;
 namespace optim = liekit::optim;
@@ -655,4 +655,4 @@ TEST(ImuEstimation, SparseLmAndCeresRecoverVelocitiesAndBias) {
   }
 }
 
-}  // namespace
+}  // namespace test_preintegration

@@ -18,7 +18,7 @@ inline int g_eigen_asserts = 0;
 #include <random>
 #include <vector>
 
-namespace {
+namespace test_qp {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -523,4 +523,4 @@ TEST(Qp, UnconstrainedAndFreeRows) {
   EXPECT_LE((s.x() - ref).lpNorm<Eigen::Infinity>(), 1e-7 * (1 + ref.norm()));
 }
 
-}  // namespace
+}  // namespace test_qp

@@ -11,7 +11,7 @@
 #include <limits>
 #include <vector>
 
-namespace {
+namespace test_quadrotor {
 
 using namespace liekit;
 using namespace liekit::control;
@@ -332,4 +332,4 @@ TEST(LeeQuadrotor, DegenerateAndNanInputs) {
   EXPECT_TRUE(ctrl.input(level, nan_ref).array().isNaN().any());
 }
 
-}  // namespace
+}  // namespace test_quadrotor

@@ -12,7 +12,7 @@
 #include "liekit/liekit.hpp"
 #include "liekit/spline.hpp"
 
-namespace {
+namespace test_spline_fit {
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -230,4 +230,4 @@ TEST(SplineFit, BadInputIsRefused) {
   EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
 }
 
-}  // namespace
+}  // namespace test_spline_fit

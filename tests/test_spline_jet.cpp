@@ -16,7 +16,7 @@
 #include "liekit/liekit.hpp"
 #include "liekit/spline.hpp"
 
-namespace {
+namespace test_spline_jet {
 
 using liekit::Rebind;
 
@@ -283,4 +283,4 @@ TYPED_TEST(SplineJet, CeresAutoDiffEqualsTheAnalyticResidual) {
   }
 }
 
-}  // namespace
+}  // namespace test_spline_jet
