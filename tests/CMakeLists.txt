@@ -19,8 +19,8 @@ set(LIEKIT_SANITIZE_O1_TESTS test_fixed_lag test_eskf)
 option(LIEKIT_TESTS_O2 "Compile the tests at -O2 in Release builds (build time)" ON)
 
 # One test executable per component, built from that component's test files.  In the
-# sanitizer build the files of an executable compile as unity units of up to four files
-# (LIEKIT_TEST_UNITY): there the code the files share (the groups, the solvers, gtest) costs
+# sanitizer build the files of an executable compile as unity units of up to eight files, four
+# in the core (LIEKIT_TEST_UNITY): there the code the files share (the groups, the solvers, gtest) costs
 # more than the files' own, and one unit instantiates it once: 25 % to 30 % less compile time
 # (docs/architecture.md).  At -O2 the cost is in the inlining at each call, which a unit does
 # not share, so the Release build compiles the files one by one.  Each test file keeps its
@@ -34,12 +34,15 @@ option(LIEKIT_TEST_UNITY "Compile the test files of an executable as unity units
        ${_liekit_test_unity_default})
 
 # liekit_add_test(<name> [GMOCK] [SOURCES <file>...] [LIBRARIES <lib>...]
-#                 [INCLUDE_DIRECTORIES <dir>...])
+#                 [INCLUDE_DIRECTORIES <dir>...] [UNITY_BATCH <n>])
 #   Builds the SOURCES (default <name>.cpp; missing files are skipped, so a list can be
 #   written ahead of the code) against liekit::liekit and GTest::gtest_main (and GTest::gmock
-#   with GMOCK), and registers each gtest case with CTest as <name>.<Suite>.<Case>.
+#   with GMOCK), and registers each gtest case with CTest as <name>.<Suite>.<Case>.  With
+#   LIEKIT_TEST_UNITY, UNITY_BATCH files (default 8) make a unit: fewer where the files are
+#   large, for the memory of two units compiling at once.
 function(liekit_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "GMOCK" "" "SOURCES;LIBRARIES;INCLUDE_DIRECTORIES")
+  cmake_parse_arguments(PARSE_ARGV 1 arg
+    "GMOCK" "UNITY_BATCH" "SOURCES;LIBRARIES;INCLUDE_DIRECTORIES")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "liekit_add_test(${name}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
   endif()
@@ -65,7 +68,11 @@ function(liekit_add_test name)
   target_compile_definitions(${name} PRIVATE
     LIEKIT_SHARED_DATA_DIR="${LIEKIT_SHARED_DATA_DIR}")
   if(LIEKIT_TEST_UNITY)
-    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+    if(NOT arg_UNITY_BATCH)
+      set(arg_UNITY_BATCH 8)
+    endif()
+    set_target_properties(${name} PROPERTIES
+      UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${arg_UNITY_BATCH})
   endif()
   if(LIEKIT_SANITIZE)
     # the shorter typed-test lists of test_kit.hpp (the Release build runs the full ones)
@@ -107,11 +114,23 @@ macro(liekit_ceres_sources var)
   endif()
 endmacro()
 
+# Executables are defined largest first: ninja starts them in this order, so the longest units
+# do not finish alone on one core.
+
+# --- ceres: group operations over ceres::Jet, the manifolds and costs, NIST models,
+# linearization by ceres::Jet
+if(_liekit_with_ceres)
+  liekit_add_test(tests_ceres GMOCK SOURCES test_jet.cpp test_ceres.cpp test_nist_data.cpp
+    test_linearization.cpp
+    LIBRARIES liekit::ceres INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
+endif()
+
 # --- core: groups, Jacobians, Map, Bundle, numerics, ODEs, Gaussians ----------------------
 liekit_add_test(tests_core SOURCES
   test_groups.cpp test_numerics.cpp test_accuracy.cpp test_conversions.cpp
   test_jacobians.cpp test_numerical_diff.cpp test_map.cpp test_bundle.cpp
-  test_ode.cpp test_gaussian.cpp)
+  test_ode.cpp test_gaussian.cpp
+  UNITY_BATCH 4)
 
 # --- optim: dense and sparse LM, problems over groups, losses, covariances, NIST ----------
 set(_optim test_lm_dense.cpp)
@@ -177,10 +196,6 @@ if(_liekit_with_ceres)
   liekit_add_test(test_eskf LIBRARIES liekit::estimation
     INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
 
-  # --- ceres: group operations over ceres::Jet, the manifolds and costs, NIST models
-  liekit_add_test(tests_ceres GMOCK SOURCES test_jet.cpp test_ceres.cpp test_nist_data.cpp
-    test_linearization.cpp
-    LIBRARIES liekit::ceres INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
 else()
   message(STATUS "liekit: skipping the tests that need Ceres Solver 2.1 (not found)")
 endif()

@@ -21,6 +21,20 @@
 
 namespace liekit {
 
+namespace detail {
+// z x for a constant z (a measurement, over double) and x over double or a dual number: over a
+// dual number z stays over double and the base's mixed product does the least Jet work (SO3:
+// a double-by-Jet matrix product); other scalars cast z.
+template <class G, class X>
+auto times_constant(const G& z, const LieGroupBase<X>& x) {
+  if constexpr (SameGroup<G, X> || RealAndDualGroup<G, X>) {
+    return z * x;
+  } else {
+    return z.template cast<typename X::Scalar>() * x;
+  }
+}
+}  // namespace detail
+
 template <LieGroupType G_>
 class RelativePoseError {
  public:
@@ -40,7 +54,8 @@ class RelativePoseError {
     if constexpr (std::is_same_v<T, double>) {
       if (J_a != nullptr || J_b != nullptr) return with_jacobians(a.between(b), J_a, J_b);
     }
-    return sqrt_information_.template cast<T>() * (z_inv_.template cast<T>() * a.between(b)).log();
+    return sqrt_information_.template cast<T>() *
+           detail::times_constant(z_inv_, a.between(b)).log();
   }
 
   const G& measurement_inverse() const { return z_inv_; }
@@ -83,7 +98,7 @@ class AbsolutePoseError {
         return r;
       }
     }
-    return sqrt_information_.template cast<T>() * (z_inv_.template cast<T>() * x).log();
+    return sqrt_information_.template cast<T>() * detail::times_constant(z_inv_, x).log();
   }
 
   const G& measurement_inverse() const { return z_inv_; }
