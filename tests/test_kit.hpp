@@ -72,11 +72,9 @@ using FloatGroupsTuple = RebindAll<DoubleGroupsTuple, float>::type;
 // out (U1, SO2, Rn, the three-part Bundle) are parts of those or the same code on fewer
 // coefficients.
 #ifndef LIEKIT_TEST_LITE
-inline constexpr bool kLite = false;
 using AllGroupsTuple = Concat<DoubleGroupsTuple, FloatGroupsTuple>::tuple;
 using DoubleGroups = Concat<DoubleGroupsTuple>::type;
 #else
-inline constexpr bool kLite = true;
 using AllGroupsTuple = std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d,
                                   liekit::Bundle<liekit::SE3d, liekit::R3d>, liekit::SE3f>;
 // Suites that need double (Jets, Ceres, splines): the same shapes but the quaternion.
@@ -218,7 +216,7 @@ template <class A, class B>
   if (g.rows() != r.rows() || g.cols() != r.cols()) {
     return ::testing::AssertionFailure() << "sizes differ" << describe_got_ref(g, r);
   }
-  const double e = static_cast<double>((g - r).norm() / std::max<long double>(1, r.norm()));
+  const double e = rel_err(g, r);
   if (e <= tol) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure()
          << "relative error " << e << " > " << tol << describe_got_ref(g, r);
