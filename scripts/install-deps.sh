@@ -16,6 +16,8 @@ packages=(
   python3-matplotlib  # plots in docs/ and the benchmark tools
   lcov                # scripts/coverage.sh
   clang-format
+  clang               # the sanitizer build (./scripts/test.sh asan) compiles with Clang
+  libclang-rt-14-dev  # Clang's ASan + UBSan runtimes (Debian 12's clang is Clang 14)
 )
 
 missing=()

@@ -9,8 +9,9 @@ include(GoogleTest)
 set(LIEKIT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the shared test data (tests needing it skip when it is missing)")
 
-# Under the sanitizers, at -O1 rather than -Og: minutes of run time each at -Og.
-set(LIEKIT_SANITIZE_O1_TESTS test_fixed_lag test_eskf)
+# The sanitizer build (Clang, -O1) compiles these at -O0: they are the dearest to compile and
+# the quickest to run (under a minute of tests each at -O0; docs/architecture.md).
+set(LIEKIT_SANITIZE_O0_TESTS tests_ceres tests_optim test_qp)
 
 # The tests of a Release build compile at -O2 rather than -O3: test_groups.cpp, the largest
 # unit, takes 168 s at -O2 against 294 s at -O3 (152 s at -O1, which would also drop strict
@@ -77,11 +78,9 @@ function(liekit_add_test name)
   if(LIEKIT_SANITIZE)
     # the shorter typed-test lists of test_kit.hpp (the Release build runs the full ones)
     target_compile_definitions(${name} PRIVATE LIEKIT_TEST_LITE=1)
-    # The sanitizer preset compiles at -Og, 1.5x to 2x faster than -O1 (measured on test_bundle
-    # and test_covariance), for tests that then run 2x to 2.5x slower; the tests whose run time
-    # outweighs their compile time keep -O1 (it comes after -Og on the command line).
-    if(name IN_LIST LIEKIT_SANITIZE_O1_TESTS)
-      target_compile_options(${name} PRIVATE -O1)
+    # after the preset's -O1 on the command line, so it wins
+    if(name IN_LIST LIEKIT_SANITIZE_O0_TESTS)
+      target_compile_options(${name} PRIVATE -O0)
     endif()
   endif()
   if(LIEKIT_TESTS_O2)
@@ -186,13 +185,13 @@ if(LIEKIT_BUILD_FUZZERS)
 endif()
 
 if(_liekit_with_ceres)
-  # Fixed-lag smoothing on its own: it keeps -O1 under the sanitizers (run time).
+  # Fixed-lag smoothing on its own: it is the longest to run under the sanitizers.
   liekit_add_test(test_fixed_lag LIBRARIES liekit::posegraph liekit::ceres)
 
   # --- estimation: attitude filters on BROAD data (skip without ../shared), preintegration
   liekit_add_test(tests_estimation SOURCES test_attitude.cpp test_preintegration.cpp
     LIBRARIES liekit::estimation liekit::ceres INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
-  # The ESKF on its own: it keeps -O1 under the sanitizers (run time).
+  # The ESKF on its own.
   liekit_add_test(test_eskf LIBRARIES liekit::estimation
     INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
 

@@ -186,12 +186,13 @@ TEST(LmSparse, CholeskyBackendsSolveAndRefuseIndefiniteMatrices) {
     for (int j = i; j < std::min(n, i + 4); ++j) A(i, j) = A(j, i) = u(urbg);
     A(i, i) = 8.0 + u(urbg);  // diagonally dominant: positive definite
   }
-  auto upper = [n](const Eigen::MatrixXd& M, std::vector<int>& p, std::vector<int>& idx,
-                   std::vector<double>& val) {
+  auto upper = [](const Eigen::MatrixXd& M, std::vector<int>& p, std::vector<int>& idx,
+                  std::vector<double>& val) {
+    const auto cols = static_cast<int>(M.cols());
     p.assign(1, 0);
     idx.clear();
     val.clear();
-    for (int c = 0; c < n; ++c) {
+    for (int c = 0; c < cols; ++c) {
       for (int r = std::max(0, c - 3); r <= c; ++r) {
         idx.push_back(r);
         val.push_back(M(r, c));

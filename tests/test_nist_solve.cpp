@@ -139,7 +139,10 @@ std::string case_name(const testing::TestParamInfo<Case>& info) {
 class NistSolve : public testing::TestWithParam<Case> {};
 
 TEST_P(NistSolve, DenseReachesTheCertifiedValues) {
-  const auto& [name, start] = GetParam();
+  // named copies, not a structured binding: the lambda below uses them (C++20 lets a lambda
+  // capture a binding, Clang 14 does not)
+  const std::string name = std::get<0>(GetParam());
+  const int start = std::get<1>(GetParam());
   nist::Problem p;
   if (!read(name, p)) GTEST_SKIP() << nist_dir() / (name + ".dat") << " not present";
   ASSERT_EQ(p.starts.size(), 2u);
@@ -158,7 +161,10 @@ INSTANTIATE_TEST_SUITE_P(All, NistSolve,
 class NistSolveSparse : public testing::TestWithParam<Case> {};
 
 TEST_P(NistSolveSparse, SparseReachesTheCertifiedValues) {
-  const auto& [name, start] = GetParam();
+  // named copies, not a structured binding: the lambda below uses them (C++20 lets a lambda
+  // capture a binding, Clang 14 does not)
+  const std::string name = std::get<0>(GetParam());
+  const int start = std::get<1>(GetParam());
   nist::Problem p;
   if (!read(name, p)) GTEST_SKIP() << nist_dir() / (name + ".dat") << " not present";
   ASSERT_TRUE(nist::visit_model(p.name, [&](auto model) {

@@ -34,8 +34,8 @@ optim::DenseProblem<Eigen::VectorXd> dense_problem(const Problem& p) {
       for (Eigen::Index i = 0; i < p.num_observations(); ++i) r(i) = residual<M>(b.data(), p, i);
       return true;
     }
-    Jet bj[N];
-    for (int k = 0; k < N; ++k) bj[k] = Jet(b(k), k);
+    Jet bj[Jet::DIMENSION];
+    for (int k = 0; k < Jet::DIMENSION; ++k) bj[k] = Jet(b(k), k);
     for (Eigen::Index i = 0; i < p.num_observations(); ++i) {
       const Jet ri = residual<M>(bj, p, i);
       r(i) = ri.a;
