@@ -21,11 +21,12 @@ option(LIEKIT_TESTS_O2 "Compile the tests at -O2 in Release builds (build time)"
 
 # One test executable per component, built from that component's test files.  In the
 # sanitizer build the files of an executable compile as unity units of up to eight files, four
-# in the core (LIEKIT_TEST_UNITY): there the code the files share (the groups, the solvers, gtest) costs
-# more than the files' own, and one unit instantiates it once: 25 % to 30 % less compile time
-# with GCC at -Og (docs/architecture.md; not measured again under Clang).  At -O2 the cost is in the inlining at each call, which a unit does
-# not share, so the Release build compiles the files one by one.  Each test file keeps its
-# helpers in a namespace named after it, so that the files of a unit do not collide.
+# in the core (LIEKIT_TEST_UNITY): there the code the files share (the groups, the solvers,
+# gtest) costs more than the files' own, and one unit instantiates it once: 25 % to 30 % less
+# compile time with GCC at -Og (docs/architecture.md; not measured again under Clang).  At -O2
+# the cost is in the inlining at each call, which a unit does not share, so the Release build
+# compiles the files one by one.  Each test file keeps its helpers in a namespace named after
+# it, so that the files of a unit do not collide.
 if(LIEKIT_SANITIZE)
   set(_liekit_test_unity_default ON)
 else()

@@ -161,8 +161,7 @@ INSTANTIATE_TEST_SUITE_P(All, NistSolve,
 class NistSolveSparse : public testing::TestWithParam<Case> {};
 
 TEST_P(NistSolveSparse, SparseReachesTheCertifiedValues) {
-  // named copies, not a structured binding: the lambda below uses them (C++20 lets a lambda
-  // capture a binding, Clang 14 does not)
+  // named copies, as in DenseReachesTheCertifiedValues
   const std::string name = std::get<0>(GetParam());
   const int start = std::get<1>(GetParam());
   nist::Problem p;
