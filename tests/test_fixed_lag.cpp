@@ -247,15 +247,25 @@ void exact_chain(int n, PriorFrame frame, int poses_per_update) {
   EXPECT_LT(worst, 1e-9);
 }
 
+// The sanitizer build (LIEKIT_TEST_LITE) runs chains a quarter as long: once the window of 10
+// is full every step takes the same code path, and a longer chain only makes the bound harder.
+#ifndef LIEKIT_TEST_LITE
+constexpr int kChainDivisor = 1;
+#else
+constexpr int kChainDivisor = 4;
+#endif
+
 TEST(FixedLag, ExactMeasurementsStayExactSE2) {
-  exact_chain<SE2d>(1200, PriorFrame::Global, 1);
-  exact_chain<SE2d>(1200, PriorFrame::Local, 1);
-  exact_chain<SE2d>(1200, PriorFrame::Global, 3);  // three poses marginalized at once
+  constexpr int n = 1200 / kChainDivisor;
+  exact_chain<SE2d>(n, PriorFrame::Global, 1);
+  exact_chain<SE2d>(n, PriorFrame::Local, 1);
+  exact_chain<SE2d>(n, PriorFrame::Global, 3);  // three poses marginalized at once
 }
 TEST(FixedLag, ExactMeasurementsStayExactSE3) {
-  exact_chain<SE3d>(700, PriorFrame::Global, 1);
-  exact_chain<SE3d>(700, PriorFrame::Local, 1);
-  exact_chain<SE3d>(700, PriorFrame::Local, 3);
+  constexpr int n = 700 / kChainDivisor;
+  exact_chain<SE3d>(n, PriorFrame::Global, 1);
+  exact_chain<SE3d>(n, PriorFrame::Local, 1);
+  exact_chain<SE3d>(n, PriorFrame::Local, 3);
 }
 
 // ---- long noisy helices ---------------------------------------------------------------------

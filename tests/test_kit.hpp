@@ -81,7 +81,6 @@ using AllGroupsTuple = std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, lieki
 using DoubleGroups = ::testing::Types<liekit::SO3d, liekit::SE3d, liekit::SE2d,
                                       liekit::Bundle<liekit::SE3d, liekit::R3d>>;
 #endif
-using AllGroups = Concat<AllGroupsTuple>::type;
 
 // The groups of a list that satisfy Pred, in order.
 template <template <class> class Pred, class Tuple>
@@ -89,6 +88,21 @@ struct Filter;
 template <template <class> class Pred, class... G>
 struct Filter<Pred, std::tuple<G...>>
     : Concat<std::tuple<>, std::conditional_t<Pred<G>::value, std::tuple<G>, std::tuple<>>...> {};
+
+template <class G>
+struct IsDouble : std::is_same<typename G::Scalar, double> {};
+template <class G>
+struct IsFloat : std::is_same<typename G::Scalar, float> {};
+
+// A file listed as SPLIT_BY_SCALAR in tests/CMakeLists.txt compiles twice, each unit taking
+// one scalar's half of the list.
+#if defined(LIEKIT_TEST_DOUBLE_HALF)
+using AllGroups = Filter<IsDouble, AllGroupsTuple>::type;
+#elif defined(LIEKIT_TEST_FLOAT_HALF)
+using AllGroups = Filter<IsFloat, AllGroupsTuple>::type;
+#else
+using AllGroups = Concat<AllGroupsTuple>::type;
+#endif
 
 // The groups of the accuracy goal: those with a rotation, in double (float is derived from
 // each by cast); Bundles are their parts.

@@ -5,11 +5,11 @@ project(liekit_downstream LANGUAGES CXX)
 
 # Set by run.cmake to exercise components and version checks.
 set(LIEKIT_DOWNSTREAM_VERSION "0.1" CACHE STRING "liekit version to request")
-set(LIEKIT_DOWNSTREAM_COMPONENTS "" CACHE STRING "liekit components to require")
+set(LIEKIT_DOWNSTREAM_COMPONENTS "" CACHE STRING "liekit components to require (comma-separated)")
+string(REPLACE "," ";" components "${LIEKIT_DOWNSTREAM_COMPONENTS}")
 
-if(LIEKIT_DOWNSTREAM_COMPONENTS)
-  find_package(liekit ${LIEKIT_DOWNSTREAM_VERSION} REQUIRED
-               COMPONENTS ${LIEKIT_DOWNSTREAM_COMPONENTS})
+if(components)
+  find_package(liekit ${LIEKIT_DOWNSTREAM_VERSION} REQUIRED COMPONENTS ${components})
 else()
   find_package(liekit ${LIEKIT_DOWNSTREAM_VERSION} REQUIRED)
 endif()
@@ -18,7 +18,7 @@ message(STATUS "downstream: found liekit ${liekit_VERSION} in ${liekit_DIR}")
 add_executable(app main.cpp)
 target_link_libraries(app PRIVATE liekit::liekit)
 
-if("ceres" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
+if("ceres" IN_LIST components)
   if(NOT TARGET liekit::ceres)
     message(FATAL_ERROR "downstream: find_package(liekit COMPONENTS ceres) gave no liekit::ceres")
   endif()
@@ -26,7 +26,7 @@ if("ceres" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
   target_link_libraries(app_ceres PRIVATE liekit::ceres)
 endif()
 
-if("optim" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
+if("optim" IN_LIST components)
   if(NOT TARGET liekit::optim)
     message(FATAL_ERROR "downstream: find_package(liekit COMPONENTS optim) gave no liekit::optim")
   endif()
@@ -35,7 +35,7 @@ if("optim" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
 endif()
 
 # spline brings optim with it (the fit uses the sparse LM): ask for spline alone.
-if("spline" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
+if("spline" IN_LIST components)
   if(NOT TARGET liekit::spline OR NOT TARGET liekit::optim)
     message(FATAL_ERROR "downstream: find_package(liekit COMPONENTS spline) gave no liekit::spline/optim")
   endif()
@@ -44,7 +44,7 @@ if("spline" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
 endif()
 
 # control brings optim with it: ask for control alone.
-if("control" IN_LIST LIEKIT_DOWNSTREAM_COMPONENTS)
+if("control" IN_LIST components)
   if(NOT TARGET liekit::control OR NOT TARGET liekit::optim)
     message(FATAL_ERROR "downstream: find_package(liekit COMPONENTS control) gave no liekit::control/optim")
   endif()

@@ -3,8 +3,9 @@
 # 1. configure, build and install this source tree (tests, benchmarks and
 #    examples off) into ${WORK_DIR}/prefix;
 # 2. check the installed package files;
-# 3. configure, build and run tests/downstream against that prefix, with
-#    find_package(liekit 0.1 REQUIRED), then with COMPONENTS ceres;
+# 3. configure, build and run tests/downstream against that prefix with
+#    find_package(liekit 0.1 REQUIRED COMPONENTS <every component>), then configure it
+#    with no component and with the components that bring others;
 # 4. check the failures: an unknown component (tests/downstream/badcomponent),
 #    an incompatible version, and the ceres component without Ceres.
 #
@@ -106,7 +107,7 @@ function(find_built_program out dir name)
   message(FATAL_ERROR "install_downstream: no program '${name}' in ${dir}")
 endfunction()
 
-# Configure + build tests/downstream in ${WORK_DIR}/<tag>, then run <programs>.
+# Configure tests/downstream in ${WORK_DIR}/<tag>; with RUN, build it and run <programs>.
 function(downstream tag)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "ARGS;RUN")
   set(bin "${WORK_DIR}/${tag}")
@@ -114,6 +115,9 @@ function(downstream tag)
     MATCH "downstream: found liekit 0\\.1\\.0 in ${prefix_re}/"
     COMMAND "${CMAKE_COMMAND}" -S "${downstream_src}" -B "${bin}" ${common_args}
             "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${arg_ARGS})
+  if(NOT arg_RUN)
+    return()
+  endif()
   step(${tag}-build COMMAND "${CMAKE_COMMAND}" --build "${bin}" --config "${BUILD_TYPE}")
   foreach(program IN LISTS arg_RUN)
     find_built_program(exe "${bin}" ${program})
@@ -162,13 +166,23 @@ elseif(NOT EXPECT_CERES AND EXISTS "${cmakedir}/liekitCeresTargets.cmake")
 endif()
 
 # --- 3. downstream builds -------------------------------------------------------
-downstream(core RUN app)
+# One project asks for every component and is built once: app uses liekit::liekit alone,
+# app_<c> liekit::<c>.  The components that bring others with them (spline and control bring
+# optim) and the plain find_package are then asked for alone, where the configure is the check
+# (tests/downstream/CMakeLists.txt stops when a target is missing).
+set(components optim spline control)
 if(EXPECT_CERES)
-  downstream(ceres ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=ceres RUN app app_ceres)
+  list(PREPEND components ceres)
 endif()
-downstream(optim ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=optim RUN app app_optim)
-downstream(spline ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=spline RUN app app_spline)
-downstream(control ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=control RUN app app_control)
+set(programs app)
+foreach(c IN LISTS components)
+  list(APPEND programs app_${c})
+endforeach()
+string(REPLACE ";" "," components "${components}")
+downstream(all ARGS "-DLIEKIT_DOWNSTREAM_COMPONENTS=${components}" RUN ${programs})
+downstream(core)
+downstream(spline ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=spline)
+downstream(control ARGS -DLIEKIT_DOWNSTREAM_COMPONENTS=control)
 
 # --- 4. expected failures -------------------------------------------------------
 downstream_must_fail(badcomponent
