@@ -328,6 +328,7 @@ bool load(const Args& args, std::vector<Entry>& entries) {
     Entry e;
     try {
       e.problem = liekit::nist::read_problem(path.string());
+      if (e.problem.name == name) e.model = &liekit::nist::model_for(e.problem);
     } catch (const std::exception& ex) {
       std::fprintf(stderr, "nist_compare: %s\n", ex.what());
       return false;
@@ -337,7 +338,8 @@ bool load(const Args& args, std::vector<Entry>& entries) {
                    path.string().c_str(), e.problem.name.c_str());
       return false;
     }
-    e.model = liekit::nist::find_model(name);
+    for (const std::string& w : e.problem.warnings)
+      std::fprintf(stderr, "nist_compare: warning: %s\n", w.c_str());
     liekit::nist::visit_model(name, [&](auto model) {
       using M = decltype(model);
       e.solve = {&solve_liekit<M>, &solve_tiny<M>, &solve_ceres<M>};

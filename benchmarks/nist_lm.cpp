@@ -9,8 +9,10 @@
 // L is the smallest log relative error over the parameters against NIST's certified values, R the
 // LRE of the residual sum of squares (both capped at NIST's 11 digits), every parameter printed
 // with %.17g.  Then "N passed, M failed" (pass: L >= 6) and exit status 0.  A file that cannot be
-// read, or whose model is unknown, is reported on stderr (naming the file line or the model) and
-// makes the exit status 1 after the remaining files are solved.
+// read, whose dataset name is unknown, or whose formula is not the named problem's (both are
+// printed), is reported on stderr, naming the file and line, and makes the exit status 1 after
+// the remaining files are solved.  What the reader accepted with a warning (a misprinted
+// "Degrees of Freedom") is printed on stderr as "nist_lm: warning: ...".
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -51,21 +53,24 @@ int main(int argc, char** argv) {
   bool errors = false;
   for (int a = 1; a < argc; ++a) {
     Problem p;
+    const liekit::nist::Model* described = nullptr;
     try {
       p = liekit::nist::read_problem(argv[a]);
+      described = &liekit::nist::model_for(p);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "nist_lm: %s\n", e.what());
       errors = true;
       continue;
     }
-    const bool known = liekit::nist::visit_model(p.name, [&](auto model) {
+    for (const std::string& w : p.warnings)
+      std::fprintf(stderr, "nist_lm: warning: %s\n", w.c_str());
+    liekit::nist::visit_model(p.name, [&](auto model) {
       using M = decltype(model);
-      const liekit::nist::Model& described = *liekit::nist::find_model(p.name);
       for (std::size_t s = 0; s < p.starts.size(); ++s) {
         const Outcome out = solve<M>(p, p.starts[s]);
         const double lre_params = liekit::nist::lre(out.params, p.certified_params);
         const double lre_rss =
-            liekit::nist::lre(liekit::nist::rss(p, described, out.params), p.certified_rss);
+            liekit::nist::lre(liekit::nist::rss(p, *described, out.params), p.certified_rss);
         std::printf("%s start %zu iterations %d lre_params %.1f lre_rss %.1f time_s %.6f params",
                     p.name.c_str(), s + 1, out.iterations, lre_params, lre_rss, out.seconds);
         for (Eigen::Index k = 0; k < out.params.size(); ++k) std::printf(" %.17g", out.params(k));
@@ -73,10 +78,6 @@ int main(int argc, char** argv) {
         (lre_params >= 6.0 ? passed : failed) += 1;
       }
     });
-    if (!known) {
-      std::fprintf(stderr, "nist_lm: %s: unknown model '%s'\n", argv[a], p.name.c_str());
-      errors = true;
-    }
   }
   std::printf("%d passed, %d failed\n", passed, failed);
   return errors ? 1 : 0;

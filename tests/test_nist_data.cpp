@@ -1,7 +1,9 @@
 // benchmarks/nist/nist.hpp: every NIST StRD file in <LIEKIT_SHARED_DATA_DIR>/nist parses, is a
 // known problem whose model has the file's parameter count and formula, and reproduces the
 // certified residual sum of squares at the certified parameters; the reader's errors name the
-// file and line; the registry; LRE; and the models over ceres::Jet (values as in double,
+// file and line; a file's formula must be its named model's (model_for); a misprinted "Degrees of
+// Freedom" is read as n - p with a warning when the certified values settle it, and is an error
+// when they do not; the registry; LRE; and the models over ceres::Jet (values as in double,
 // derivatives as central differences). Tests that need the data skip when it is absent, one test
 // case per problem, so the 8 held-out higher-difficulty files are tested once they are added.
 #include <ceres/jet.h>
@@ -165,6 +167,8 @@ TEST(NistData, EveryFileIsAKnownProblem) {
     const nist::Model* model = nist::find_model(p.name);
     ASSERT_NE(model, nullptr);
     EXPECT_EQ(model->num_params, p.num_params);
+    EXPECT_NO_THROW(EXPECT_EQ(&nist::model_for(p), model));  // the file's formula is its model's
+    EXPECT_TRUE(p.warnings.empty());
   }
 }
 
@@ -206,6 +210,43 @@ std::vector<std::string> synthetic_lines() {
   return lines;
 }
 
+// Rat43's layout and certified values as NIST ships them, misprint included: "Degrees of
+// Freedom: 9" (line 48) for 15 observations and 4 parameters, where the residual standard
+// deviation 2.8262414662E+01 is sqrt(RSS / 11) (sqrt(RSS / 9) would be 3.1245275035E+01). The
+// data lines are the model at the certified values, not NIST's data: the reader does not fit them.
+std::vector<std::string> rat43_lines() {
+  std::vector<std::string> lines(75, "");
+  const auto set = [&](int n, std::string text) { lines[n - 1] = std::move(text); };
+  set(1, "NIST/ITL StRD");
+  set(2, "Dataset Name:  Rat43             (Rat43.dat)");
+  set(4, "File Format:   ASCII");
+  set(5, "               Starting Values   (lines 41 to 44)");
+  set(6, "               Certified Values  (lines 41 to 49)");
+  set(7, "               Data              (lines 61 to 75)");
+  set(30, "Data:          1 Response  (y = onion bulb dry weight)");
+  set(31, "               1 Predictor (x = growing time)");
+  set(32, "               15 Observations");
+  set(33, "               Higher Level of Difficulty");
+  set(34, "               Observed Data");
+  set(36, "Model:         Exponential Class");
+  set(37, "               4 Parameters (b1 to b4)");
+  set(39, "               y = b1 / ((1+exp[b2-b3*x])**(1/b4))  +  e");
+  set(41, "  b1 =   100         700           6.9964151270E+02  1.6302297817E+01");
+  set(42, "  b2 =    10           5           5.2771253025E+00  2.0828735829E+00");
+  set(43, "  b3 =     1           0.75        7.5962938329E-01  1.9566123451E-01");
+  set(44, "  b4 =     1           1.3         1.2792483859E+00  6.8761936385E-01");
+  set(46, "Residual Sum of Squares:                    8.7864049080E+03");
+  set(47, "Residual Standard Deviation:                2.8262414662E+01");
+  set(48, "Degrees of Freedom:                                9");
+  set(49, "Number of Observations:                           15");
+  set(60, "Data:   y          x");
+  const double b[4] = {6.9964151270E+02, 5.2771253025E+00, 7.5962938329E-01, 1.2792483859E+00};
+  for (int i = 1; i <= 15; ++i) {
+    set(60 + i, "  " + std::to_string(nist::models::Rat43::f(b, i)) + "  " + std::to_string(i));
+  }
+  return lines;
+}
+
 // Writes lines with CRLF ends and trailing blanks, as NIST's files have them.
 fs::path write_file(const std::string& name, const std::vector<std::string>& lines) {
   const fs::path path = fs::path(testing::TempDir()) / name;
@@ -225,6 +266,38 @@ std::string read_error(const std::vector<std::string>& lines) {
   }
   fs::remove(path);
   return message;
+}
+
+// In every file the residual standard deviation is sqrt(RSS / (n - p)) to its printed digits, so
+// a misprinted "Degrees of Freedom" (NIST's Rat43.dat has one; it is not in the folder) would be
+// read as n - p, with a warning naming the line: the reader's tolerance fits NIST's rounding.
+TEST(NistData, AMisprintedDegreesOfFreedomIsReadAsObservationsMinusParameters) {
+  if (!fs::is_directory(nist_dir())) GTEST_SKIP() << nist_dir() << " not present";
+  const std::vector<fs::path> files = dat_files();
+  if (files.empty()) GTEST_SKIP() << "no .dat files in " << nist_dir();
+  for (const fs::path& path : files) {
+    SCOPED_TRACE(path.string());
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::string> lines;
+    int dof_line = 0;
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      lines.push_back(line);
+      if (line.starts_with("Degrees of Freedom:")) dof_line = static_cast<int>(lines.size());
+    }
+    ASSERT_GT(dof_line, 0);
+    const nist::Problem original = nist::read_problem(path.string());
+    const int dof = original.degrees_of_freedom;
+    lines[dof_line - 1] = "Degrees of Freedom:  " + std::to_string(dof + 2);
+    const fs::path copy = write_file("liekit_nist_dof.dat", lines);
+    nist::Problem p;
+    ASSERT_NO_THROW(p = nist::read_problem(copy.string()));
+    fs::remove(copy);
+    EXPECT_EQ(p.degrees_of_freedom, dof);
+    ASSERT_EQ(p.warnings.size(), 1u);
+    EXPECT_TRUE(contains(p.warnings[0], "liekit_nist_dof.dat:" + std::to_string(dof_line) + ":"))
+        << p.warnings[0];
+  }
 }
 
 TEST(NistReader, ReadsNistLayout) {
@@ -247,6 +320,9 @@ TEST(NistReader, ReadsNistLayout) {
   EXPECT_EQ(p.y, Eigen::Vector4d(10.07, 14.73, 17.94, 23.93));
   EXPECT_EQ(p.x, Eigen::Vector4d(77.6, 114.9, 141.1, 190.8));
   EXPECT_EQ(p.x2.size(), 0);
+  EXPECT_EQ(p.path, path.string());
+  EXPECT_EQ(p.model_line, 34);
+  EXPECT_TRUE(p.warnings.empty());
 
   const nist::Model& model = *nist::find_model(p.name);
   const Eigen::VectorXd r = nist::residuals(p, model, p.certified_params);
@@ -315,8 +391,71 @@ TEST(NistReader, ErrorsNameFileAndLine) {
   }
 }
 
-// ---- registry
-// ------------------------------------------------------------------------------------
+// The dataset name picks the model, and the file's formula must be that model's: another
+// problem's formula under Misra1a's name is an error naming both; spacing and line breaks in the
+// formula do not matter; an unknown name is an error.
+TEST(NistReader, TheFileFormulaMustBeTheNamedModel) {
+  const auto model_error = [](const std::vector<std::string>& lines) {
+    const fs::path path = write_file("liekit_nist_model.dat", lines);
+    const nist::Problem p = nist::read_problem(path.string());
+    fs::remove(path);
+    std::string message;
+    try {
+      nist::model_for(p);
+    } catch (const std::runtime_error& e) {
+      message = e.what();
+    }
+    return message;
+  };
+  std::vector<std::string> lines = synthetic_lines();
+  lines[34 - 1] = "               y = b1 * (1-(1+b2*x/2)**(-2))  +  e";  // Misra1b's
+  const std::string message = model_error(lines);
+  EXPECT_TRUE(contains(message, "liekit_nist_model.dat:34:") &&
+              contains(message, "'y = b1 * (1-(1+b2*x/2)**(-2))'") &&
+              contains(message, "'y = b1*(1-exp[-b2*x])'"))
+      << message;
+
+  lines = synthetic_lines();
+  lines[34 - 1] = "               y = b1 * ( 1 -";
+  lines[35 - 1] = "                   exp[-b2*x] )  +  e";
+  EXPECT_EQ(model_error(lines), "");
+
+  lines = synthetic_lines();
+  lines[2 - 1] = "Dataset Name:  Misra9z           (Misra9z.dat)";
+  EXPECT_TRUE(contains(model_error(lines), "unknown problem 'Misra9z'")) << model_error(lines);
+}
+
+// Rat43 as NIST ships it reads with its degrees of freedom as n - p = 11 and a warning naming
+// line 48. A header that the certified values do not settle is still an error: the residual
+// standard deviation of 9 degrees of freedom, or one unit off in its last digit (the tolerance
+// is 0.58 units: half a unit for its own rounding, 0.08 for the RSS's through the square root;
+// the file's value is 0.33 units from sqrt(RSS / 11)).
+TEST(NistReader, MisprintedDegreesOfFreedomSettledByTheCertifiedValues) {
+  const fs::path path = write_file("liekit_nist_rat43.dat", rat43_lines());
+  const nist::Problem p = nist::read_problem(path.string());
+  fs::remove(path);
+  EXPECT_EQ(p.num_params, 4);
+  EXPECT_EQ(p.num_observations(), 15);
+  EXPECT_EQ(p.degrees_of_freedom, 11);
+  ASSERT_EQ(p.warnings.size(), 1u);
+  EXPECT_TRUE(contains(p.warnings[0], "liekit_nist_rat43.dat:48:") &&
+              contains(p.warnings[0], "9 degrees of freedom") &&
+              contains(p.warnings[0], "sqrt(RSS / 11)"))
+      << p.warnings[0];
+  EXPECT_EQ(&nist::model_for(p), nist::find_model("Rat43"));
+
+  for (const char* sd : {"3.1245275035E+01", "2.8262414663E+01", "2.8262414661E+01"}) {
+    std::vector<std::string> lines = rat43_lines();
+    lines[47 - 1] = std::string("Residual Standard Deviation:                ") + sd;
+    const std::string message = read_error(lines);
+    EXPECT_TRUE(contains(message, "liekit_nist_bad.dat:48:") &&
+                contains(message, "9 degrees of freedom") &&
+                contains(message, "is not sqrt(RSS / 11)"))
+        << sd << " gave: '" << message << "'";
+  }
+}
+
+// ---- registry ----------------------------------------------------------------------------------
 
 TEST(NistModels, Registry) {
   EXPECT_EQ(nist::find_model("NoSuchProblem"), nullptr);

@@ -2,8 +2,8 @@
 // reader for the problem files (<Name>.dat), the models of all 27 problems, and the log relative
 // error (LRE) that NIST scores a solver by.
 //
-//   Problem p = read_problem(".../nist/Misra1a.dat");
-//   const Model* m = find_model(p.name);  // type-erased, double only: residuals(), rss()
+//   Problem p = read_problem(".../nist/Misra1a.dat");  // p.warnings: what was accepted anyway
+//   const Model& m = model_for(p);  // by name, the file's formula checked; residuals(), rss()
 //   visit_model(p.name, [&](auto model) { /* decltype(model)::f<ceres::Jet<...>> */ });
 //
 // A model is a struct in liekit::nist::models with
@@ -34,8 +34,10 @@ namespace liekit::nist {
 
 // One problem as read from its .dat file.
 struct Problem {
+  std::string path;        // the file read
   std::string name;        // the file's "Dataset Name", e.g. "Misra1a"
   std::string model_text;  // e.g. "y = b1*(1-exp[-b2*x])": blanks collapsed, "+ e" dropped
+  int model_line = 0;      // the line where model_text starts
   std::string difficulty;  // "Lower", "Average" or "Higher"
   int num_params = 0;
   int num_predictors = 1;               // 2 for Nelson
@@ -43,10 +45,12 @@ struct Problem {
   Eigen::VectorXd certified_params, certified_stddev;
   double certified_rss = 0.0;
   double certified_residual_stddev = 0.0;
-  int degrees_of_freedom = 0;
-  Eigen::VectorXd y;   // response, as printed (Nelson's model fits log y)
-  Eigen::VectorXd x;   // predictor (Nelson: x1)
-  Eigen::VectorXd x2;  // second predictor: Nelson's x2, empty for the others
+  int degrees_of_freedom = 0;  // observations - parameters (see read_problem for a misprint)
+  Eigen::VectorXd y;           // response, as printed (Nelson's model fits log y)
+  Eigen::VectorXd x;           // predictor (Nelson: x1)
+  Eigen::VectorXd x2;          // second predictor: Nelson's x2, empty for the others
+  // What the reader accepted but a user should know, "<path>:<line>: <what>" each.
+  std::vector<std::string> warnings;
 
   Eigen::Index num_observations() const { return y.size(); }
 };
@@ -559,9 +563,11 @@ class DatFile {
     return n >= 1 && n <= size() ? std::string_view(lines_[n - 1]) : std::string_view();
   }
 
+  // "<path>:<n>: ", the start of a message about line n.
+  std::string at(int n) const { return path_ + ":" + std::to_string(n) + ": "; }
+
   [[noreturn]] void fail(int n, const std::string& what) const {
-    throw std::runtime_error("liekit::nist::read_problem: " + path_ + ":" + std::to_string(n) +
-                             ": " + what);
+    throw std::runtime_error("liekit::nist::read_problem: " + at(n) + what);
   }
 
   double number(std::string_view token, int n) const {
@@ -655,6 +661,35 @@ class DatFile {
   std::vector<std::string> lines_;
 };
 
+// One unit of the last printed digit of a number token: 1e-9 for "2.8262414662E+01".
+inline double last_digit_unit(std::string_view token) {
+  const std::size_t e = token.find_first_of("eE");
+  const std::string_view mantissa = token.substr(0, e);
+  int exponent = 0;
+  if (e != std::string_view::npos) {
+    std::string_view digits = token.substr(e + 1);
+    if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+    if (std::from_chars(digits.data(), digits.data() + digits.size(), exponent).ec != std::errc())
+      exponent = 0;
+  }
+  const std::size_t dot = mantissa.find('.');
+  const int decimals =
+      dot == std::string_view::npos ? 0 : static_cast<int>(mantissa.size() - dot - 1);
+  return std::pow(10.0, exponent - decimals);
+}
+
+// Whether the printed residual standard deviation sd is sqrt(RSS / dof) to the rounding of the
+// two printed values: within half a unit of sd's last digit, plus what half a unit of the RSS's
+// last digit moves the square root (relative change halved: sd * unit / (4 RSS)).
+inline bool stddev_matches(double rss, std::string_view rss_token, double sd,
+                           std::string_view sd_token, int dof) {
+  if (dof < 1 || !(rss >= 0.0)) return false;
+  const double computed = std::sqrt(rss / dof);
+  const double rss_rounding = rss > 0.0 ? sd * last_digit_unit(rss_token) / (4.0 * rss) : 0.0;
+  const double tolerance = 0.5 * last_digit_unit(sd_token) + rss_rounding + 4e-16 * sd;
+  return std::abs(computed - sd) <= tolerance;
+}
+
 }  // namespace detail
 
 // Reads a NIST StRD nonlinear-regression file in NIST's fixed layout: a header (lines 1-40)
@@ -663,8 +698,13 @@ class DatFile {
 // RSS, residual standard deviation, degrees of freedom and number of observations; then the
 // data, columns "y x" (Nelson: "y x1 x2"). CRLF line ends and trailing blanks are accepted. The
 // counts in the header, the parameter lines, the data lines and the certified summary must
-// agree. Throws std::runtime_error "liekit::nist::read_problem: <path>:<line>: <what>" on a
-// missing file, a malformed number, a wrong count or text out of place.
+// agree, with one exception: a "Degrees of Freedom" other than observations - parameters is
+// accepted, as observations - parameters and with a warning in Problem::warnings naming the
+// line, when the certified residual standard deviation is sqrt(RSS / (observations -
+// parameters)) to its printed digits (NIST's Rat43.dat has such a misprint). Throws
+// std::runtime_error "liekit::nist::read_problem: <path>:<line>: <what>" on a missing file, a
+// malformed number, a wrong count or text out of place. The model's formula is read, not
+// checked: model_for() checks it against the named problem's.
 inline Problem read_problem(const std::string& path) {
   const detail::DatFile file(path);
   // The header is at most lines 1-40; a short file still gets its missing ranges reported.
@@ -688,6 +728,7 @@ inline Problem read_problem(const std::string& path) {
   }
 
   Problem p;
+  p.path = path;
 
   // ---- header
   {
@@ -735,6 +776,7 @@ inline Problem read_problem(const std::string& path) {
       text += s;
     }
     p.model_text = detail::collapse_blanks(text);
+    p.model_line = first;
   }
 
   // ---- parameters: "bK = <start>... <certified> <std. dev.>"
@@ -777,9 +819,10 @@ inline Problem read_problem(const std::string& path) {
     return tokens[0];
   };
   int rss_line = 0, sd_line = 0, dof_line = 0, obs_line = 0;
-  p.certified_rss = file.number(summary("Residual Sum of Squares:", rss_line), rss_line);
-  p.certified_residual_stddev =
-      file.number(summary("Residual Standard Deviation:", sd_line), sd_line);
+  const std::string_view rss_token = summary("Residual Sum of Squares:", rss_line);
+  const std::string_view sd_token = summary("Residual Standard Deviation:", sd_line);
+  p.certified_rss = file.number(rss_token, rss_line);
+  p.certified_residual_stddev = file.number(sd_token, sd_line);
   p.degrees_of_freedom = file.integer(summary("Degrees of Freedom:", dof_line), dof_line);
   const int num_observations = file.integer(summary("Number of Observations:", obs_line), obs_line);
   if (num_observations != data.size()) {
@@ -792,8 +835,23 @@ inline Problem read_problem(const std::string& path) {
                                             " observations, but line " + std::to_string(obs_line) +
                                             " says " + std::to_string(num_observations));
   }
-  if (p.degrees_of_freedom != num_observations - p.num_params) {
-    file.fail(dof_line, "degrees of freedom are not observations - parameters");
+  const int dof = num_observations - p.num_params;
+  if (p.degrees_of_freedom != dof) {
+    // NIST's own Rat43.dat prints 9 for 15 - 4 = 11, and its residual standard deviation is
+    // sqrt(RSS / 11): a misprint, which the certified values themselves settle.
+    const std::string mismatch = std::to_string(p.degrees_of_freedom) +
+                                 " degrees of freedom, but observations - " +
+                                 "parameters = " + std::to_string(num_observations) + " - " +
+                                 std::to_string(p.num_params) + " = " + std::to_string(dof);
+    const std::string sd = "the residual standard deviation (line " + std::to_string(sd_line) + ")",
+                      root = "sqrt(RSS / " + std::to_string(dof) + ")";
+    if (!detail::stddev_matches(p.certified_rss, rss_token, p.certified_residual_stddev, sd_token,
+                                dof)) {
+      file.fail(dof_line, mismatch + ", and " + sd + " is not " + root + " either");
+    }
+    p.warnings.push_back(file.at(dof_line) + mismatch + "; " + sd + " is " + root +
+                         " to its printed digits, so " + std::to_string(dof) + " is used");
+    p.degrees_of_freedom = dof;
   }
 
   // ---- data: the column header "Data: y x..." just above, then one observation a line
@@ -830,6 +888,34 @@ inline Problem read_problem(const std::string& path) {
     }
   }
   return p;
+}
+
+namespace detail {
+
+// s without its blanks: formulas compare regardless of spacing and line breaks.
+inline std::string without_blanks(std::string_view s) {
+  std::string out;
+  for (const char c : s)
+    if (!is_blank(c)) out += c;
+  return out;
+}
+
+}  // namespace detail
+
+// The model of the problem p read from a file: its dataset name picks the model, and the formula
+// of the file's "Model:" section must be that model's (blanks aside), so that a file whose name
+// and formula disagree is not solved under the wrong model. Throws std::runtime_error
+// "liekit::nist::model_for: <path>:<line>: ..." naming both formulas, or the unknown name.
+inline const Model& model_for(const Problem& p) {
+  const std::string where = "liekit::nist::model_for: " + p.path + ":";
+  const Model* m = find_model(p.name);
+  if (m == nullptr) throw std::runtime_error(where + " unknown problem '" + p.name + "'");
+  if (detail::without_blanks(p.model_text) != detail::without_blanks(m->text)) {
+    throw std::runtime_error(where + std::to_string(p.model_line) + ": the file's model is '" +
+                             p.model_text + "', but the model of " + p.name + " is '" +
+                             std::string(m->text) + "'");
+  }
+  return *m;
 }
 
 }  // namespace liekit::nist
