@@ -2,7 +2,7 @@
 // by the Riccati recursion; its constraints hold; the SQP ends at a local optimum of the
 // nonlinear cost; on the unicycle it tracks a figure-eight with bounded speed and turn rate better
 // than the geometric tracker; the quadrotor goes to hover; bad problems get a clear status and a
-// finite input.
+// finite input; after the first solve, solves do not allocate.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include <random>
 #include <vector>
 
+#include "allocation_count.hpp"
 #include "control_scenarios.hpp"
 
 namespace test_mpc {
@@ -275,6 +276,60 @@ TEST(Mpc, WarmStartTakesFewerQpIterations) {
   EXPECT_LT(iters_warm, iters_cold);
   RecordProperty("qp_iterations_warm", iters_warm);
   RecordProperty("qp_iterations_cold", iters_cold);
+}
+
+// After the first (cold) solve, warm-started solves along a closed loop do not touch the heap,
+// with every part of the QP in use: input rows (v + w <= 2) and state rows (heading error within
+// 0.5 rad), polishing and adaptive rho (both refactor), several SQP iterations a solve.  The
+// counter is first shown to see an allocation.
+TEST(Mpc, WarmSolvesDoNotAllocate) {
+  const FigureEight path;
+  auto s = vehicle_settings();
+  s.qp.polish = true;
+  s.input_rows.resize(1, 2);
+  s.input_rows << 1, 1;
+  s.input_lo.setConstant(1, -2.0);
+  s.input_hi.setConstant(1, 2.0);
+  s.state_rows.resize(1, 3);
+  s.state_rows << 0, 0, 1;
+  s.state_lo.setConstant(1, -0.5);
+  s.state_hi.setConstant(1, 0.5);
+  Mpc<Unicycle> mpc(Unicycle{}, s);
+  {
+    static void* volatile sink;
+    const liekit_test::CountAllocations counter;
+    std::vector<double> v(static_cast<std::size_t>(s.horizon));
+    sink = v.data();
+    const long seen = counter.count();
+    EXPECT_GE(seen, 1) << "the counter does not see allocations";
+    EXPECT_TRUE(sink != nullptr);
+  }
+  std::vector<SE2d> x_ref;
+  std::vector<Eigen::Vector2d> u_ref;
+  SE2d x = path.pose(0) * SE2d::exp(Eigen::Vector3d(-0.2, 0.3, 0.3));
+  int sqp_iterations = 0;
+  for (int k = 0; k < 12; ++k) {
+    const double t = k * s.dt;
+    path.references(t, s.horizon, s.dt, x_ref, u_ref);
+    Eigen::Vector2d u;
+    if (k == 0) {
+      u = mpc.solve(t, x, x_ref, u_ref);  // cold: sizes everything
+    } else {
+      long allocations = 0;
+      {
+        const liekit_test::CountAllocations counter;
+        u = mpc.solve(t, x, x_ref, u_ref);
+        allocations = counter.count();
+      }
+      EXPECT_EQ(allocations, 0) << "solve " << k;
+    }
+    const MpcStatus status = mpc.info().status;
+    EXPECT_TRUE(status == MpcStatus::Solved || status == MpcStatus::NotConverged)
+        << k << ": " << to_string(status);
+    sqp_iterations += mpc.info().sqp_iterations;
+    x = mpc.step(t, x, u);
+  }
+  EXPECT_GT(sqp_iterations, 12);  // some solves take more than one SQP iteration
 }
 
 // The quadrotor (12 states, 4 inputs) from 1 m off and tilted by 0.3 rad goes to hover within

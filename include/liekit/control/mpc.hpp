@@ -23,6 +23,10 @@
 // Warm start: the next call shifts the previous plan by the number of steps elapsed (repeating its
 // last input) and starts the QP from the previous duals.
 //
+// Allocation.  The first solve() sizes every buffer and sets up the QP; later ones do not touch
+// the heap: the QP's matrices are refilled in place (their pattern is the same at every SQP
+// iteration), and the QP refactors in place (optim/qp.hpp).  tests/test_mpc.cpp counts.
+//
 // Failure.  solve() never returns a non-finite input.  On invalid input (sizes, NaN in x0 or the
 // references) or an infeasible or failed QP, it reports the status and keeps the current plan
 // (the shifted previous one, clamped to the input box; u_d on the first call), whose first input
@@ -35,6 +39,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <span>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -45,6 +50,73 @@
 #include "../optim/qp.hpp"
 
 namespace liekit::control {
+
+namespace detail {
+
+// A sparse matrix assembled from the same sequence of entries (row, column) each time, values
+// aside: the first assembly goes through triplets and records where each entry landed, later ones
+// write the values there (duplicates summed in the order added, as setFromTriplets sums them).
+// A sequence of another shape is assembled from triplets again.
+class SparseAssembly {
+ public:
+  using SpMat = Eigen::SparseMatrix<double>;
+
+  void clear() {
+    count_ = 0;
+    same_ = true;
+  }
+
+  void add(int row, int col, double value) {
+    if (count_ < rows_.size()) {
+      same_ = same_ && rows_[count_] == row && cols_[count_] == col;
+      rows_[count_] = row;
+      cols_[count_] = col;
+      values_[count_] = value;
+    } else {
+      rows_.push_back(row);
+      cols_.push_back(col);
+      values_.push_back(value);
+      same_ = false;
+    }
+    ++count_;
+  }
+
+  // M (rows x cols) from the entries added since clear().
+  void assemble(SpMat& M, int rows, int cols) {
+    if (!same_ || count_ != position_.size() || M.rows() != rows || M.cols() != cols) {
+      rebuild(M, rows, cols);
+      return;
+    }
+    double* values = M.valuePtr();
+    std::fill(values, values + M.nonZeros(), 0.0);
+    for (std::size_t e = 0; e < count_; ++e) values[position_[e]] += values_[e];
+  }
+
+ private:
+  void rebuild(SpMat& M, int rows, int cols) {
+    rows_.resize(count_);
+    cols_.resize(count_);
+    values_.resize(count_);
+    std::vector<Eigen::Triplet<double>> triplets;
+    triplets.reserve(count_);
+    for (std::size_t e = 0; e < count_; ++e) triplets.emplace_back(rows_[e], cols_[e], values_[e]);
+    M.resize(rows, cols);
+    M.setFromTriplets(triplets.begin(), triplets.end());
+    position_.resize(count_);
+    for (std::size_t e = 0; e < count_; ++e) {
+      const int* begin = M.innerIndexPtr() + M.outerIndexPtr()[cols_[e]];
+      const int* end = M.innerIndexPtr() + M.outerIndexPtr()[cols_[e] + 1];
+      position_[e] = static_cast<int>(std::lower_bound(begin, end, rows_[e]) - M.innerIndexPtr());
+    }
+  }
+
+  std::vector<int> rows_, cols_, position_;  // position_: of each entry in M's values
+  std::vector<double> values_;
+  std::size_t count_ = 0;
+  bool same_ = false;
+};
+
+}  // namespace detail
 
 enum class MpcStatus {
   Solved,        // the SQP converged (max |du| <= sqp_tolerance)
@@ -194,7 +266,10 @@ class Mpc {
   bool qp_ready_ = false;
   SpMat P_, A_;
   Eigen::VectorXd q_, l_, u_bound_;
-  std::vector<Eigen::Triplet<double>> tri_, p_tri_;  // kept: no reallocation per SQP iteration
+  detail::SparseAssembly a_entries_, p_entries_;
+  // Work space of the state rows (H J, H e) and input rows (C u), the QP's primal warm start.
+  Eigen::Matrix<double, Eigen::Dynamic, NX> hj_;
+  Eigen::VectorXd he_, cu_, zero_x_;
   MpcInfo info_;
 };
 
@@ -247,8 +322,8 @@ void Mpc<Model>::rollout(double t, const G& x0) {
 
 template <class Model>
 void Mpc<Model>::build_qp(double t, std::span<const G> x_ref, std::span<const Input> u_ref) {
-  tri_.clear();
-  p_tri_.clear();
+  a_entries_.clear();
+  p_entries_.clear();
   q_.setZero(n_var());
   l_.resize(n_con());
   u_bound_.resize(n_con());
@@ -267,7 +342,7 @@ template <class Model>
 void Mpc<Model>::add_input_cost(std::span<const Input> u_ref) {
   for (int k = 0; k < N(); ++k) {
     for (int i = 0; i < NU; ++i)
-      for (int j = 0; j < NU; ++j) p_tri_.emplace_back(du(k) + i, du(k) + j, s_.R(i, j));
+      for (int j = 0; j < NU; ++j) p_entries_.add(du(k) + i, du(k) + j, s_.R(i, j));
     q_.template segment<NU>(du(k)) = s_.R * (u_[k] - u_ref[k]);
   }
 }
@@ -289,10 +364,10 @@ void Mpc<Model>::add_dynamics(int k, double tk) {
   const int row = dynamics_row(k);
   const auto Md = hold_discretization(linearize(model_, tk, x_[k], u_[k]));
   for (int i = 0; i < NX; ++i) {
-    tri_.emplace_back(row + i, ax(k + 1) + i, 1.0);
-    for (int j = 0; j < NU; ++j) tri_.emplace_back(row + i, du(k) + j, -Md(i, NX + j));
+    a_entries_.add(row + i, ax(k + 1) + i, 1.0);
+    for (int j = 0; j < NU; ++j) a_entries_.add(row + i, du(k) + j, -Md(i, NX + j));
     if (k > 0)
-      for (int j = 0; j < NX; ++j) tri_.emplace_back(row + i, ax(k) + j, -Md(i, j));
+      for (int j = 0; j < NX; ++j) a_entries_.add(row + i, ax(k) + j, -Md(i, j));
   }
   l_.template segment<NX>(row).setZero();
   u_bound_.template segment<NX>(row).setZero();
@@ -307,23 +382,25 @@ void Mpc<Model>::add_state_terms(int k, const G& x_ref) {
   const typename G::Jacobian& Qk = (k + 1 == N()) ? s_.Qf : s_.Q;
   const typename G::Jacobian JQJ = J.transpose() * Qk * J;
   for (int i = 0; i < NX; ++i)
-    for (int j = 0; j < NX; ++j) p_tri_.emplace_back(ax(k + 1) + i, ax(k + 1) + j, JQJ(i, j));
+    for (int j = 0; j < NX; ++j) p_entries_.add(ax(k + 1) + i, ax(k + 1) + j, JQJ(i, j));
   q_.template segment<NX>(ax(k + 1)) = J.transpose() * (Qk * e);
   if (nh() == 0) return;
-  const Eigen::Matrix<double, Eigen::Dynamic, NX> HJ = s_.state_rows * J;
+  hj_.resize(nh(), NX);
+  hj_.noalias() = s_.state_rows * J;
   const int row = state_row(k);
   for (int i = 0; i < nh(); ++i)
-    for (int j = 0; j < NX; ++j) tri_.emplace_back(row + i, ax(k + 1) + j, HJ(i, j));
-  const Eigen::VectorXd He = s_.state_rows * e;
-  l_.segment(row, nh()) = s_.state_lo - He;
-  u_bound_.segment(row, nh()) = s_.state_hi - He;
+    for (int j = 0; j < NX; ++j) a_entries_.add(row + i, ax(k + 1) + j, hj_(i, j));
+  he_.resize(nh());
+  he_.noalias() = s_.state_rows * e;
+  l_.segment(row, nh()) = s_.state_lo - he_;
+  u_bound_.segment(row, nh()) = s_.state_hi - he_;
 }
 
 // u_min - u_k <= du_k <= u_max - u_k.
 template <class Model>
 void Mpc<Model>::add_input_box(int k) {
   const int row = box_row(k);
-  for (int i = 0; i < NU; ++i) tri_.emplace_back(row + i, du(k) + i, 1.0);
+  for (int i = 0; i < NU; ++i) a_entries_.add(row + i, du(k) + i, 1.0);
   l_.template segment<NU>(row) = s_.u_min - u_[k];
   u_bound_.template segment<NU>(row) = s_.u_max - u_[k];
 }
@@ -334,10 +411,11 @@ void Mpc<Model>::add_input_rows(int k) {
   if (nc() == 0) return;
   const int row = input_row(k);
   for (int i = 0; i < nc(); ++i)
-    for (int j = 0; j < NU; ++j) tri_.emplace_back(row + i, du(k) + j, s_.input_rows(i, j));
-  const Eigen::VectorXd Cu = s_.input_rows * u_[k];
-  l_.segment(row, nc()) = s_.input_lo - Cu;
-  u_bound_.segment(row, nc()) = s_.input_hi - Cu;
+    for (int j = 0; j < NU; ++j) a_entries_.add(row + i, du(k) + j, s_.input_rows(i, j));
+  cu_.resize(nc());
+  cu_.noalias() = s_.input_rows * u_[k];
+  l_.segment(row, nc()) = s_.input_lo - cu_;
+  u_bound_.segment(row, nc()) = s_.input_hi - cu_;
 }
 
 template <class Model>
@@ -348,10 +426,8 @@ void Mpc<Model>::assemble_qp() {
     if (std::isinf(l_(i))) l_(i) = -inf;
     if (std::isinf(u_bound_(i))) u_bound_(i) = inf;
   }
-  P_.resize(n_var(), n_var());
-  P_.setFromTriplets(p_tri_.begin(), p_tri_.end());
-  A_.resize(n_con(), n_var());
-  A_.setFromTriplets(tri_.begin(), tri_.end());
+  p_entries_.assemble(P_, n_var(), n_var());
+  a_entries_.assemble(A_, n_con(), n_var());
 }
 
 // ---- the SQP -------------------------------------------------------------------------------
@@ -380,7 +456,8 @@ optim::QpStatus Mpc<Model>::load_qp(const optim::QpSettings& qs) {
   optim::QpStatus st = qp_.update_settings(qs);
   if (st != optim::QpStatus::InvalidInput) st = qp_.update_matrices(P_, A_);
   if (st != optim::QpStatus::InvalidInput) st = qp_.update_vectors(q_, l_, u_bound_);
-  qp_.warm_start(Eigen::VectorXd::Zero(n_var()), qp_.y());
+  zero_x_.setZero(n_var());
+  qp_.warm_start(zero_x_, qp_.y());
   return st;
 }
 

@@ -19,8 +19,10 @@
 // Sign convention: the Lagrangian is f + y'(Ax - z), so y_i > 0 where the upper bound is active
 // and y_i < 0 where the lower one is; stationarity reads Px + q + A'y = 0.
 //
-// Allocation: setup(), update_matrices(), a change of rho (Eigen's numeric factorization copies
-// the permuted matrix) and polishing allocate; an ADMM iteration does not.
+// Allocation: setup() allocates; the updates, solve(), a change of rho and polishing do not.
+// (Eigen's SimplicialLDLT::factorize() builds the permuted matrix anew each time; here it is kept
+// and refilled in place. Its work space is on the stack for KKT systems up to 16384 rows,
+// Eigen's stack allocation limit.)
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +31,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <optional>
 #include <string>
@@ -143,7 +146,16 @@ class QpSolver {
 
  private:
   using Clock = std::chrono::steady_clock;
-  using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Upper, Eigen::AMDOrdering<int>>;
+  // SimplicialLDLT with the numeric factorization of a matrix already permuted by its ordering,
+  // so that the permuted copy factorize() would build can be kept and refilled, and D by
+  // reference (vectorD() returns a copy).
+  class Ldlt : public Eigen::SimplicialLDLT<SpMat, Eigen::Upper, Eigen::AMDOrdering<int>> {
+   public:
+    void factorize_permuted(const SpMat& permuted) {
+      this->template factorize_preordered<true>(permuted);
+    }
+    const Eigen::VectorXd& diagonal() const { return this->m_diag; }
+  };
   using Vec = Eigen::VectorXd;
   enum class KktKind { Admm, PsdCheck, Polish };
   enum RowType { Inequality = 0, Equality = 1, Free = 2 };
@@ -174,6 +186,7 @@ class QpSolver {
   bool check_matrices(const SpMat& P, const SpMat& A, bool against_pattern);
   void store_vectors(const Vec& q, const Vec& l, const Vec& u);
   void build_kkt_pattern();
+  bool build_permuted_kkt();  // false if kkt_ and aux_ are not ordered alike
   void scale_data();
   void apply_scaling();  // the current D, E, c on p0_, a0_ and the vectors
   void scale_vectors();
@@ -218,8 +231,10 @@ class QpSolver {
   // KKT (upper triangle) and where each data entry sits in its values.
   SpMat K_;
   std::vector<int> k_p_, k_a_, k_diag_x_, k_diag_y_;
-  Ldlt kkt_, aux_;  // aux_: the PSD check and polishing, same pattern
+  Ldlt kkt_, aux_;  // aux_: the PSD check and polishing, same pattern and ordering
   Vec kkt_d_inv_, aux_d_inv_;
+  SpMat K_perm_;                // P K P' (upper triangle), as SimplicialLDLT::factorize() builds it
+  std::vector<int> perm_from_;  // the position in K_'s values of each of its entries
 
   // Scaled iterates and work vectors, all sized at setup.
   Vec xs_, zs_, ys_, x_prev_, y_prev_, rhs_, sol_, work_, Ax_, Px_, Aty_, wn_, wm_;
@@ -394,6 +409,7 @@ inline QpStatus QpSolver::setup(const SpMat& P, const Eigen::VectorXd& q, const 
   update_rho_vector();
   kkt_.analyzePattern(K_);
   aux_.analyzePattern(K_);
+  if (!build_permuted_kkt()) return fail("the two KKT analyses ordered the pattern differently");
   if (!factor_matrices()) return QpStatus::InvalidInput;
   reset_iterates();
   to_unscaled();
@@ -539,6 +555,26 @@ inline void QpSolver::build_kkt_pattern() {
   }
 }
 
+// K_perm_ = P K P' by the expression SimplicialLDLT::factorize() evaluates (so the same entries
+// in the same order), once with K's value positions as values: where each entry comes from.
+// One permuted matrix serves both factorizations: they order the same pattern alike (AMD is
+// deterministic), which is checked.
+inline bool QpSolver::build_permuted_kkt() {
+  const auto& p = kkt_.permutationP().indices();
+  const auto& p_aux = aux_.permutationP().indices();
+  if (p.size() != p_aux.size() || !(p.array() == p_aux.array()).all()) return false;
+  SpMat positions = K_;
+  for (Eigen::Index e = 0; e < positions.nonZeros(); ++e)
+    positions.valuePtr()[e] = static_cast<double>(e);
+  K_perm_.resize(K_.rows(), K_.cols());
+  K_perm_.selfadjointView<Eigen::Upper>() =
+      positions.selfadjointView<Eigen::Upper>().twistedBy(kkt_.permutationP());
+  perm_from_.resize(static_cast<std::size_t>(K_perm_.nonZeros()));
+  for (Eigen::Index e = 0; e < K_perm_.nonZeros(); ++e)
+    perm_from_[static_cast<std::size_t>(e)] = static_cast<int>(K_perm_.valuePtr()[e]);
+  return true;
+}
+
 // Modified Ruiz equilibration of the KKT blocks plus cost scaling, [S] sec. 5.1 (Algorithm 2):
 // P~ = c D P D, q~ = c D q, A~ = E A D, l~ = E l, u~ = E u.
 inline void QpSolver::scale_data() {
@@ -652,9 +688,12 @@ inline void QpSolver::write_kkt(KktKind kind) {
 // Numeric factorization; succeeds only with the inertia of a quasi-definite matrix (n positive
 // pivots, m negative), which fails when the (1,1) block P + shift I is not positive definite.
 inline bool QpSolver::factor(Ldlt& f, Vec& d_inv) {
-  f.factorize(K_);
+  const double* k = K_.valuePtr();
+  double* kp = K_perm_.valuePtr();
+  for (std::size_t e = 0; e < perm_from_.size(); ++e) kp[e] = k[perm_from_[e]];
+  f.factorize_permuted(K_perm_);
   if (f.info() != Eigen::Success) return false;
-  d_inv = f.vectorD();
+  d_inv = f.diagonal();
   int positive = 0;
   for (Eigen::Index k = 0; k < d_inv.size(); ++k) {
     if (!std::isfinite(d_inv(k)) || d_inv(k) == 0) return false;
