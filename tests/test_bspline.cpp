@@ -6,7 +6,7 @@
 //    on Rn the control points at the Greville abscissae give the line t (linear precision).
 //  * The body-frame vel, acc and jerk against numerical time derivatives on the manifold; the
 //    world-frame velocity x.Ad() vel against the numerical left derivative.
-//  * The control-point Jacobians of the value, vel and acc against numerical_jacobian of the
+//  * The control-point Jacobians of the value, vel, acc and jerk against numerical_jacobian of the
 //    spline rebuilt with one control point replaced; control points outside the active window
 //    change nothing.
 //  * Clamping of t, NaN t, the rejected inputs of both constructors, continuity at the knots,
@@ -56,7 +56,8 @@ constexpr double kDeBoorTol = 1e-12;
 constexpr double kTimeFdTol = 1e-9;
 // Control-point Jacobians against numerical_jacobian on the group (step 7.4e-4 on the control
 // point, error ~eps^(4/5) times the derivatives): Tol<double>::fd (1e-10) of the kit, relative to
-// |J| + 1 / h^r (r = 0, 1, 2 for value, vel, acc); the worst seen is 3e-12, a factor ~30.
+// |J| + 1 / h^r (r = 0, 1, 2, 3 for value, vel, acc, jerk); the worst seen is 3e-12 for value,
+// vel and acc (a factor ~30), 1.2e-11 for jerk (a factor ~8).
 constexpr double kJacobianTol = Tol<double>::fd;
 // A chain of K compose / exp / log of unit-size elements: Tol<double>::identity (1e-12).
 constexpr double kIdTol = Tol<double>::identity;
@@ -441,7 +442,7 @@ TYPED_TEST(BSplineOnGroups, TimeDerivativesMatchNumericalOnes) {
 template <int K, class G>
 void check_control_jacobians(std::mt19937_64& urbg, std::vector<double>& worst) {
   using Tangent = typename G::Tangent;
-  using VelAcc = Eigen::Matrix<double, 2 * G::Dof, 1>;
+  using VelAccJerk = Eigen::Matrix<double, 3 * G::Dof, 1>;
   const int n = K + 3;
   const auto ctrl = random_walk<G>(urbg, n);
   std::uniform_real_distribution<double> uu(0.1, 0.9);
@@ -462,10 +463,21 @@ void check_control_jacobians(std::mt19937_64& urbg, std::vector<double>& worst) 
       EXPECT_TRUE(vel1 == vel);
       EXPECT_EQ(J0.first, J.first);
       EXPECT_EQ(J1.first, J.first);
+      // and with jerk: the same value, vel, acc and their Jacobians, the jerk of eval()
+      typename BSpline<K, G>::Jacobians J3;
+      Tangent vel3, acc3, jerk3, jerk;
+      EXPECT_TRUE(SameCoeffs(s.eval(t, &vel3, &acc3, &jerk3, J3), x));
+      s.eval(t, nullptr, nullptr, &jerk);
+      EXPECT_TRUE(vel3 == vel && acc3 == acc);
+      EXPECT_TRUE(MatrixNear(jerk3, jerk, kIdTol));
+      EXPECT_EQ(J3.first, J.first);
       for (std::size_t a = 0; a <= K; ++a) {
         EXPECT_TRUE(MatrixNear(J0.value[a], J.value[a], kIdTol)) << "J.value alone, " << a;
         EXPECT_TRUE(MatrixNear(J1.value[a], J.value[a], kIdTol)) << "J.value with vel, " << a;
         EXPECT_TRUE(MatrixNear(J1.vel[a], J.vel[a], kIdTol)) << "J.vel without acc, " << a;
+        EXPECT_TRUE(MatrixNear(J3.value[a], J.value[a], kIdTol)) << "J.value with jerk, " << a;
+        EXPECT_TRUE(MatrixNear(J3.vel[a], J.vel[a], kIdTol)) << "J.vel with jerk, " << a;
+        EXPECT_TRUE(MatrixNear(J3.acc[a], J.acc[a], kIdTol)) << "J.acc with jerk, " << a;
       }
       ASSERT_GE(J.first, 0);
       ASSERT_LE(J.first + K, n - 1);
@@ -481,27 +493,31 @@ void check_control_jacobians(std::mt19937_64& urbg, std::vector<double>& worst) 
           return make_spline<K, G>(k, std::move(c));
         };
         const auto num_x = numerical_jacobian([&](const G& y) { return with(y).eval(t); }, ctrl[m]);
-        const auto num_va = numerical_jacobian(
+        const auto num_vaj = numerical_jacobian(
             [&](const G& y) {
-              Tangent v, w;
-              with(y).eval(t, &v, &w);
-              VelAcc r;
-              r << v, w;
+              Tangent v, w, j;
+              with(y).eval(t, &v, &w, &j);
+              VelAccJerk r;
+              r << v, w, j;
               return r;
             },
             ctrl[m]);
         const auto A = static_cast<std::size_t>(a);
-        const auto num_v = num_va.template topRows<G::Dof>().eval();
-        const auto num_a = num_va.template bottomRows<G::Dof>().eval();
+        const auto num_v = num_vaj.template topRows<G::Dof>().eval();
+        const auto num_a = num_vaj.template middleRows<G::Dof>(G::Dof).eval();
+        const auto num_j = num_vaj.template bottomRows<G::Dof>().eval();
         const double e0 = err_over(J.value[A], num_x, num_x.norm() + 1.0);
         const double e1 = err_over(J.vel[A], num_v, num_v.norm() + 1.0 / h);
         const double e2 = err_over(J.acc[A], num_a, num_a.norm() + 1.0 / (h * h));
+        const double e3 = err_over(J3.jerk[A], num_j, num_j.norm() + 1.0 / (h * h * h));
         EXPECT_LE(e0, kJacobianTol) << "value, control point " << m << ", " << where;
         EXPECT_LE(e1, kJacobianTol) << "vel, control point " << m << ", " << where;
         EXPECT_LE(e2, kJacobianTol) << "acc, control point " << m << ", " << where;
+        EXPECT_LE(e3, kJacobianTol) << "jerk, control point " << m << ", " << where;
         worst[0] = std::max(worst[0], e0);
         worst[1] = std::max(worst[1], e1);
         worst[2] = std::max(worst[2], e2);
+        worst[3] = std::max(worst[3], e3);
       }
       // the control points just outside the window J.first .. J.first + K
       for (int m : {J.first - 1, J.first + K + 1}) {
@@ -522,12 +538,13 @@ void check_control_jacobians(std::mt19937_64& urbg, std::vector<double>& worst) 
 
 TYPED_TEST(BSplineOnGroups, ControlPointJacobiansMatchNumericalOnes) {
   auto urbg = make_rng(203);
-  std::vector<double> worst(3, 0.0);
+  std::vector<double> worst(4, 0.0);
   for_degrees<1, 5>(
       [&](auto k) { check_control_jacobians<decltype(k)::value, TypeParam>(urbg, worst); });
   this->RecordProperty("worst_value", sci(worst[0]));
   this->RecordProperty("worst_vel", sci(worst[1]));
   this->RecordProperty("worst_acc", sci(worst[2]));
+  this->RecordProperty("worst_jerk", sci(worst[3]));
 }
 
 // Outside [t_min, t_max] the spline is its value at the nearer end, derivatives and Jacobians

@@ -19,9 +19,9 @@
 // world-frame velocity is x.Ad() * vel (19.27).  acc and jerk are d/dt of vel and of acc (19.29 and
 // its derivative).  Jacobians with respect to the K + 1 active control points are right
 // Jacobians: d/d(delta) of f(.., x_m exp(delta), ..) (-) f at delta = 0, for f = x(t) (read on the
-// right), vel and acc; one backward pass over the exp, Ad and dr_exp of each factor, computed
-// once in the forward pass, gives all of them (see jacobians()).  The dr_expinv and dl_expinv of
-// every v_j, which the Jacobians read, are computed once per control point.
+// right), vel, acc and jerk; one backward pass over the exp, Ad and dr_exp of each factor,
+// computed once in the forward pass, gives all of them (see jacobians()).  The dr_expinv and
+// dl_expinv of every v_j, which the Jacobians read, are computed once per control point.
 //
 // Over ceres::Jet (a spline residual under ceres::AutoDiffCostFunction): x(t), vel and acc are
 // evaluated on the Jets' values with the analytic Jacobians above, and the derivative parts
@@ -161,10 +161,11 @@ class BSpline {
   using Jacobian = typename G::Jacobian;
   static constexpr int Degree = K;
 
-  // Right Jacobians of x(t), vel and acc with respect to the control points first .. first + K.
+  // Right Jacobians of x(t), vel, acc and jerk with respect to the control points first .. first
+  // + K.
   struct Jacobians {
     int first = 0;
-    std::array<Jacobian, K + 1> value, vel, acc;
+    std::array<Jacobian, K + 1> value, vel, acc, jerk;
   };
 
   // Uniform knots tau_j = t0 + (j - K) dt, j = 0..n+K: valid on [t0, t0 + (n - K) dt].
@@ -248,6 +249,11 @@ class BSpline {
   // the active control points J.first .. J.first + K.
   G eval(double t, Tangent* vel, Tangent* acc, Jacobians& J) const {
     return evaluate(t, vel, acc, nullptr, &J);
+  }
+
+  // The same with jerk: the Jacobians of x(t), vel, acc and jerk (vel and acc may be null).
+  G eval(double t, Tangent* vel, Tangent* acc, Tangent* jerk, Jacobians& J) const {
+    return evaluate(t, vel, acc, jerk, &J);
   }
 
  private:
@@ -342,14 +348,16 @@ class BSpline {
                          Tangent* jerk, Jacobians* J) {
     const auto b = detail::evaluate_basis<K>(m, u);
     const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
-    // Jacobians of vel (acc) only when vel (acc) is asked for.
-    const int jac_level = J == nullptr ? -1 : acc ? 2 : vel ? 1 : 0;
+    // Jacobians of vel (acc, jerk) only when vel (acc, jerk) is asked for.
+    const int jac_level = J == nullptr ? -1 : jerk ? 3 : acc ? 2 : vel ? 1 : 0;
     const bool want_vel = vel || acc || jerk || jac_level >= 1, want_acc = acc || jerk;
     Steps steps;
     if constexpr (K == 1) {  // GCC 12 -Wmaybe-uninitialized false positive at K = 1
       steps.dexp.fill(Alg::Zero());
       steps.dw.fill(Alg::Zero());
       steps.dq.fill(Alg::Zero());
+      steps.dr.fill(Alg::Zero());
+      steps.adj.fill(Alg::Zero());
     }
     G x = x0;
     Tangent w = Tangent::Zero(), q = Tangent::Zero(), r = Tangent::Zero();
@@ -363,12 +371,14 @@ class BSpline {
         steps.factor[j] = A;
         steps.dexp[j] = Alg::from(dexp) * bj;
         steps.d1[j] = d1;
+        steps.d2[j] = d2;
       }
       if (!want_vel) continue;
       const Mat adj = Alg::from(A.inverse().Ad());  // Ad_{exp(-b_j v_j)}
       // d/dv of Ad_{exp(-b v)} y is b ad_{Ad_{exp(-b v)} y} dr_exp(b v)
       if (jac_level >= 1) steps.dw[j] = Alg::from(G::ad(adj * w)) * steps.dexp[j];
       if (jac_level >= 2) steps.dq[j] = Alg::from(G::ad(adj * q)) * steps.dexp[j];
+      if (jac_level >= 3) steps.dr[j] = Alg::from(G::ad(adj * r)) * steps.dexp[j];
       w = adj * w + d1 * vj;  // (19.26)
       Tangent wv = Tangent::Zero();
       if (want_acc || jac_level >= 1) {
@@ -384,6 +394,13 @@ class BSpline {
         steps.adj[j] = adj;
         steps.dq[j] += Alg::from(G::ad(w)) * d1;  // dq_j/dv_j at fixed w_j: d[w, v]/dv = ad_w
         Alg::add_identity(steps.dq[j], d2);
+      }
+      if (jac_level >= 3) {
+        // dr_j/dv_j at fixed w_j, q_j: d[[w, v], v]/dv = ad_{[w, v]} - ad_v ad_w
+        const Mat ad_w = Alg::from(G::ad(w)), ad_v = Alg::from(G::ad(vj));
+        steps.dr[j] += ad_w * d2 + Alg::from(G::ad(q)) * (2.0 * d1) -
+                       (Alg::from(G::ad(wv)) - ad_v * ad_w) * (d1 * d1);
+        Alg::add_identity(steps.dr[j], d3);
       }
     }
     if (J) jacobians(*J, v, dinv, steps, jac_level);
@@ -462,10 +479,11 @@ class BSpline {
 
   // What the backward pass needs of factor j = 1..K (index 0 unused).
   struct Steps {
-    std::array<G, K + 1> factor;         // A_j = exp(b_j v_j)
-    std::array<Mat, K + 1> dexp;         // b_j dr_exp(b_j v_j) = dx_j/dv_j
-    std::array<Mat, K + 1> dw, dq, adj;  // dw_j/dv_j, dq_j/dv_j (w_j fixed), Ad_{A_j^-1}
-    std::array<double, K + 1> d1{};      // b'_j / h
+    std::array<G, K + 1> factor;  // A_j = exp(b_j v_j)
+    std::array<Mat, K + 1> dexp;  // b_j dr_exp(b_j v_j) = dx_j/dv_j
+    // dw_j/dv_j, dq_j/dv_j (w_j fixed), dr_j/dv_j (w_j, q_j fixed), Ad_{A_j^-1}
+    std::array<Mat, K + 1> dw, dq, dr, adj;
+    std::array<double, K + 1> d1{}, d2{};  // b'_j / h, b''_j / h^2
   };
 
   // Reverse mode.  With R_j = A_{j+1} .. A_K, P_j = Ad_{R_j^-1} = dx/dx_j = dvel/dw_j = dacc/dq_j,
@@ -475,29 +493,48 @@ class BSpline {
   // v_j = log(x_{j-1}^-1 x_j) reads control points j (dr_expinv(v_j)) and j - 1 (-dl_expinv(v_j)),
   // and x_0 moves x by Ad_{R_0^-1}.  About 5K matrix products for x, vel and acc, against the
   // K(K + 3)/2 per output of forward propagation.
+  //
+  // Jerk, r_j = Ad_{A_j^-1} r_{j-1} + d3 v_j + d2 [w_j, v_j] + 2 d1 [q_j, v_j] - d1^2 [[w_j, v_j],
+  // v_j] (d1, d2, d3 the first three derivatives of b_j in t), by the same pass with w_j and q_j
+  // as intermediates: P_j = djerk/dr_j, and with ad = ad_{v_j}
+  //   Q_j = djerk/dq_j = Q_{j+1} Ad_{A_{j+1}^-1} - 2 d1 P_j ad,
+  //   W_j = djerk/dw_j = W_{j+1} Ad_{A_{j+1}^-1} - d1 Q_j ad - P_j (d2 ad + d1^2 ad ad),
+  //   djerk/dv_j = P_j dr_j + Q_j dq_j + W_j dw_j.
   static void jacobians(Jacobians& J, const Tangent* v, const DexpInv* dinv, const Steps& s,
                         int level) {
     J.first = 0;
-    std::array<Mat, K + 1> dx, dvel, dacc;
-    dvel.fill(Alg::Zero());  // read only at level >= 1 (2), which GCC 12 cannot always see
+    std::array<Mat, K + 1> dx, dvel, dacc, djerk;
+    dvel.fill(Alg::Zero());  // read only at level >= 1 (2, 3), which GCC 12 cannot always see
     dacc.fill(Alg::Zero());
-    Mat H_carry = Alg::Zero();  // H_{j+1} Ad_{A_{j+1}^-1}
+    djerk.fill(Alg::Zero());
+    Mat H_carry = Alg::Zero();                         // H_{j+1} Ad_{A_{j+1}^-1}
+    Mat Q_carry = Alg::Zero(), W_carry = Alg::Zero();  // Q_{j+1}, W_{j+1} times Ad_{A_{j+1}^-1}
     G R = G::Identity();
     for (int j = K; j >= 1; --j) {
       const Mat P = Alg::from(R.inverse().Ad());
       dx[j] = P * s.dexp[j];
       if (level >= 1) dvel[j] = P * s.dw[j];
       if (level >= 2) {
-        const Mat H = H_carry - P * Alg::from(G::ad(v[j])) * s.d1[j];
+        const Mat ad = Alg::from(G::ad(v[j]));
+        const Mat H = H_carry - P * ad * s.d1[j];
         dacc[j] = P * s.dq[j] + H * s.dw[j];
         H_carry = H * s.adj[j];
+        if (level >= 3) {
+          const double d1 = s.d1[j], d2 = s.d2[j];
+          const Mat Pad = P * ad;
+          const Mat Q = Q_carry - Pad * (2.0 * d1);
+          const Mat W = W_carry - Q * ad * d1 - Pad * d2 - Pad * ad * (d1 * d1);
+          djerk[j] = P * s.dr[j] + Q * s.dq[j] + W * s.dw[j];
+          Q_carry = Q * s.adj[j];
+          W_carry = W * s.adj[j];
+        }
       }
       R = s.factor[j] * R;
     }
     // v_j reads control points j (dr_expinv) and j - 1 (-dl_expinv); x_0 moves x by Ad_{R_0^-1}.
-    std::array<Mat, K + 1> value, vel, acc;
+    std::array<Mat, K + 1> value, vel, acc, jerk;
     value[0] = Alg::from(R.inverse().Ad());
-    vel[0] = acc[0] = Alg::Zero();
+    vel[0] = acc[0] = jerk[0] = Alg::Zero();
     for (int m = 1; m <= K; ++m) {
       DexpInv computed;
       if (!dinv) computed = {Alg::from(G::dr_expinv(v[m])), Alg::from(G::dl_expinv(v[m]))};
@@ -513,11 +550,16 @@ class BSpline {
         acc[m] = dacc[m] * hi;
         acc[m - 1] = acc[m - 1] - dacc[m] * lo;
       }
+      if (level >= 3) {
+        jerk[m] = djerk[m] * hi;
+        jerk[m - 1] = jerk[m - 1] - djerk[m] * lo;
+      }
     }
     for (int m = 0; m <= K; ++m) {
       J.value[m] = Alg::dense(value[m]);
       if (level >= 1) J.vel[m] = Alg::dense(vel[m]);
       if (level >= 2) J.acc[m] = Alg::dense(acc[m]);
+      if (level >= 3) J.jerk[m] = Alg::dense(jerk[m]);
     }
   }
 
@@ -532,6 +574,7 @@ class BSpline {
         J->value[a].setConstant(nan);
         J->vel[a].setConstant(nan);
         J->acc[a].setConstant(nan);
+        J->jerk[a].setConstant(nan);
       }
     }
     typename G::Coeffs c;
