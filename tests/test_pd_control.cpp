@@ -1,9 +1,10 @@
 // The geometric PD tracker of control/pd.hpp (reference notes 15.1): its error dynamics against
 // central differences along trajectories, convergence from large errors on SO3, SE2, SE3 and a
-// Bundle, the Lyapunov function (15.7) under the corrected gain condition (15.10), and tracking
-// of a spline under a bounded disturbance.
+// Bundle, the Lyapunov function (15.7) under the corrected gain condition (15.10) on SO3, SE2 and
+// SE3, and tracking of a spline under a bounded disturbance.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <liekit/control/models.hpp>
 #include <liekit/control/pd.hpp>
@@ -11,6 +12,8 @@
 #include <liekit/spline.hpp>
 #include <numbers>
 #include <random>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 namespace test_pd_control {
@@ -180,32 +183,67 @@ TEST(PdLyapunov, CorrectedGainCondition) {
 }
 
 // Where the corrected condition holds, V decreases along every sampled trajectory started inside
-// the throttle (|e_X| < pi/2).  Integration error of RK4 at h = 1e-3 is ~1e-13 per step in V;
-// allowed increase 1e-10.
-TEST(PdLyapunov, DecreasesWhereTheConditionHolds) {
-  using G = SO3d;
+// the throttle (|e_X| < pi/2, and it stays inside), on SO3, SE2 and SE3.  (15.9) bounds the
+// cross term c <e_v, dl_expinv(e_X) e_v> by c |e_v|^2: right on SO3, where dl_expinv(e) is normal
+// with its symmetric part <= I; on SE2 and SE3 it is not normal, and the symmetric part exceeds
+// I by up to mu (growing with the translation error), which takes c mu off the k_d - c corner of
+// M.  The test measures mu along every trajectory and checks that M so corrected stays positive
+// semidefinite, so that the decrease asserted is one (15.9) predicts.  Integration error of RK4
+// at h = 1e-3 is ~1e-13 per step in V; allowed increase 1e-10.
+template <class G>
+class PdLyapunovDecrease : public ::testing::Test {};
+using LyapunovGroups = ::testing::Types<SO3d, SE2d, SE3d>;
+TYPED_TEST_SUITE(PdLyapunovDecrease, LyapunovGroups);
+
+TYPED_TEST(PdLyapunovDecrease, WhereTheConditionHolds) {
+  using G = TypeParam;
+  using T = typename G::Tangent;
   const double kp = 4, kd = 4, c = 1;
   ASSERT_TRUE(pd_gains_stable(kp, kd, c));
   const GeometricPd<G> pd(kp, kd);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> angle(0.1, 1.5);
-  for (int trial = 0; trial < 10; ++trial) {
-    const Motion<G> ref{G::Random(rng), G::Tangent::Random()};
-    const auto f = closed_loop(pd, ref, [](double) { return G::Tangent::Zero().eval(); });
-    auto s = state_of<G>(ref(0).x * G::exp(tangent_with_angle<G>(rng, angle(rng))),
-                         G::Tangent::Random());
-    auto err = GeometricPd<G>::errors(G(s.get<0>()), s.get<1>().coeffs(), ref(0));
+  double mu = 0;  // the largest eigenvalue of sym(dl_expinv(e_X)) - I seen
+  // The sanitizer build (LIEKIT_TEST_LITE) samples 4 trajectories on SE2 and SE3 (2.6 s instead
+  // of 6.4 s there), all 10 on SO3.
+#ifdef LIEKIT_TEST_LITE
+  const int trials = std::is_same_v<G, SO3d> ? 10 : 4;
+#else
+  const int trials = 10;
+#endif
+  for (int trial = 0; trial < trials; ++trial) {
+    const Motion<G> ref{G::Random(rng), T::Random()};
+    const auto f = closed_loop(pd, ref, [](double) { return T::Zero().eval(); });
+    auto s = state_of<G>(ref(0).x * G::exp(tangent_with_angle<G>(rng, angle(rng))), T::Random());
+    auto err = GeometricPd<G>::errors(G(s.template get<0>()), s.template get<1>().coeffs(), ref(0));
     double V = pd_lyapunov(err.e_x, err.e_v, kp, c);
     const double V0 = V;
     for (int k = 0; k < 3000; ++k) {
       s = ode::step<ode::RKMK4>(f, 1e-3 * k, s, 1e-3);
-      err = GeometricPd<G>::errors(G(s.get<0>()), s.get<1>().coeffs(), ref(1e-3 * (k + 1)));
+      err = GeometricPd<G>::errors(G(s.template get<0>()), s.template get<1>().coeffs(),
+                                   ref(1e-3 * (k + 1)));
       const double V1 = pd_lyapunov(err.e_x, err.e_v, kp, c);
       ASSERT_LE(V1, V + 1e-10) << "trial " << trial << " step " << k;
+      ASSERT_LT(angle_of<G>(err.e_x), kPi / 2) << "trial " << trial << " step " << k;
       V = V1;
+      const typename G::Jacobian J = G::dl_expinv(err.e_x);
+      const typename G::Jacobian sym = 0.5 * (J + J.transpose());
+      mu = std::max(mu,
+                    Eigen::SelfAdjointEigenSolver<typename G::Jacobian>(sym, Eigen::EigenvaluesOnly)
+                            .eigenvalues()
+                            .maxCoeff() -
+                        1.0);
     }
     EXPECT_LT(V, 0.05 * V0);
   }
+  // M of (15.9) with k_d - c (1 + mu) in its corner: positive semidefinite.
+  const double a = c * kp, b = c * kd / 2, d = kd - c * (1 + mu);
+  EXPECT_GE(d, 0) << "mu " << mu;
+  EXPECT_GE(a * d - b * b, 0) << "mu " << mu;
+  if constexpr (std::is_same_v<G, SO3d>) {
+    EXPECT_LT(mu, 1e-12);  // symmetric part <= I
+  }
+  this->RecordProperty("mu", std::to_string(mu));
 }
 
 // An SE3 cubic B-spline reference under a disturbance |d| <= delta added to u.  With

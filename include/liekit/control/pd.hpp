@@ -26,6 +26,9 @@
 // >= 0:  c k_p (1 - eps) >= 0,  k_d - c >= 0  and  c k_p (1 - eps)(k_d - c) - c^2 k_d^2 / 4 >= 0.
 // The notes' (15.10) asks for the trace and for c k_p (1 - eps) - c^2 k_d^2 / 4 >= 0, which is the
 // determinant only when k_d - c = 1.  V itself is positive definite iff k_p - c^2 > 0 (15.7).
+// (15.9) also takes c <e_v, dl_expinv(e_X) e_v> <= c |e_v|^2, which holds on SO2 and SO3
+// (dl_expinv normal, its symmetric part <= I) but not on SE2 and SE3, where the symmetric part
+// exceeds I by some mu growing with the translation error: k_d - c (1 + mu) is the corner there.
 // Both, and the throttle's effect, are exercised by tests/test_pd_control.cpp.
 #pragma once
 
