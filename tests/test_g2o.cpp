@@ -272,6 +272,30 @@ TEST(G2oIds, ContiguousIdsInAnyOrderLeaveIdsEmpty) {
   EXPECT_EQ(file.graph.fixed, (std::vector<int>{1}));
 }
 
+// Pose 0 (the lowest id, here on the second line) away from the origin is kept as read, in 2D
+// and 3D: not moved to the origin, not fixed, no warning, the other poses as read too.
+// Translations are exact; angles and quaternions go through cos/sin or a normalization: 1e-15.
+TEST(G2oIds, PoseZeroAwayFromTheOriginIsKeptAsRead) {
+  const auto file2 = read<SE2d>("VERTEX_SE2 4 1 2 0.5\nVERTEX_SE2 2 -4 7.5 -2.5\n" + edge2(2, 4));
+  EXPECT_TRUE(file2.warnings.empty());
+  EXPECT_TRUE(file2.graph.fixed.empty());
+  EXPECT_EQ(file2.graph.ids, (std::vector<int>{2, 4}));
+  const SE2d x0 = file2.graph.initial[0], x1 = file2.graph.initial[1];
+  EXPECT_EQ(x0.translation(), Eigen::Vector2d(-4, 7.5));
+  EXPECT_NEAR(x0.angle(), -2.5, 1e-15);
+  EXPECT_EQ(x1.translation(), Eigen::Vector2d(1, 2));
+  EXPECT_NEAR(x1.angle(), 0.5, 1e-15);
+
+  const auto file3 =
+      read<SE3d>("VERTEX_SE3:QUAT 0 3 -1 2 0 0.6 0 0.8\n" + vertex3(1) + edge3(0, 1));
+  EXPECT_TRUE(file3.warnings.empty());
+  EXPECT_TRUE(file3.graph.fixed.empty());
+  const SE3d& y0 = file3.graph.initial[0];
+  EXPECT_EQ(y0.translation(), Eigen::Vector3d(3, -1, 2));
+  EXPECT_LT((y0.coeffs().tail<4>() - Eigen::Vector4d(0, 0.6, 0, 0.8)).norm(), 1e-15);  // x y z w
+  EXPECT_TRUE(file3.graph.initial[1].isApprox(SE3d::Identity(), 0));
+}
+
 TEST(G2oIds, FixOfAnUnknownIdIsAnError) {
   expect_all(error_of<SE2d>(vertex2(0) + vertex2(1) + edge2(0, 1) + "FIX 0 2\n"),
              {"mem.g2o:4:", "expected the id of a pose after FIX", "got '2'"});

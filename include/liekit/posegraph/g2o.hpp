@@ -38,6 +38,11 @@
 //  - Poses are stored in increasing id order; graph.ids holds the file's ids, and is left empty
 //    when they are exactly 0..n-1.  FIX lines give graph.fixed (sorted pose indices, each
 //    once); FIX of an id that is not a pose is an error.
+//  - Poses are kept as the file gives them, pose 0 (the lowest id) included: one away from the
+//    origin is not moved there, nothing is re-anchored, no pose is fixed without a FIX line
+//    (graph.fixed stays empty), and there is no warning.  The gauge is the solver's choice
+//    (chordal_initial and benchmarks/posegraph keep pose 0, or the first fixed pose, where the
+//    file has it).  Only without VERTEX lines does pose 0 start at the identity (above).
 //  - Repeated edges (the same unordered pair of ids, in either direction) are all kept as
 //    independent measurements, with one warning per repeat naming its line and the first one.
 //  - Quaternions (vertices and edges) are normalised when | |q| - 1 | <=
