@@ -18,7 +18,9 @@
 // objective was minimized.  "time_s" is the wall time of the solve (with the chordal start and,
 // for Ceres, building its problem), not of reading the file.  "outliers" counts edges
 // whose r^T Omega r exceeds the 0.999 quantile of chi^2 with dof(G) degrees of freedom at the
-// result.  Exit status 1 with the error on stderr for a bad file or bad arguments.
+// result.  "converged" is whether the solver stopped on a convergence test (liekit:
+// optim::converged(termination); Ceres: termination_type CONVERGENCE), not on an iteration limit
+// or a failure.  Exit status 1 with the error on stderr for a bad file or bad arguments.
 //
 // Solvers: liekit (optim::solve_sparse, CHOLMOD), ceres (the same Problem through
 // optim::to_ceres: liekit::CeresManifold, analytic Jacobians, SPARSE_NORMAL_CHOLESKY), and
@@ -307,16 +309,19 @@ int run(const Arguments& a) {
 
   int iterations = 0;
   std::string termination;
+  bool converged = false;
   if (a.solver == "ceres-example") {
     const auto s = solve_like_example(graph, x, a);
     iterations = static_cast<int>(s.iterations.size()) - 1;
     termination = s.message;
+    converged = s.termination_type == ceres::CONVERGENCE;
   } else if (a.solver == "liekit") {
     optim::SparseOptions o;
     o.max_iterations = a.max_iterations;
     const auto s = optim::solve_sparse(problem, o);
     iterations = s.iterations;
     termination = s.message;
+    converged = optim::converged(s.termination);
   } else {
     liekit::CeresManifold<G> manifold;
     ceres::Problem::Options po;
@@ -331,6 +336,7 @@ int run(const Arguments& a) {
     ceres::Solve(o, &cp, &s);
     iterations = static_cast<int>(s.iterations.size()) - 1;
     termination = s.message;
+    converged = s.termination_type == ceres::CONVERGENCE;
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -343,11 +349,11 @@ int run(const Arguments& a) {
       "%s, "
       "\"init\": %s, \"initial_cost\": %.10g, \"final_cost\": %.10g, \"initial_sesync_cost\": "
       "%.10g, \"sesync_cost\": %.10g, \"outliers\": %d, \"iterations\": %d, \"time_s\": %.6f, "
-      "\"termination\": %s}\n",
+      "\"termination\": %s, \"converged\": %s}\n",
       json_string(a.file).c_str(), G::PointDim, graph.num_poses(), graph.edges.size(),
       json_string(a.solver).c_str(), json_string(a.objective).c_str(), json_string(a.init).c_str(),
       initial_cost, final_cost, initial_sesync, pg::sesync_cost(graph, x), outliers, iterations,
-      seconds, json_string(termination).c_str());
+      seconds, json_string(termination).c_str(), converged ? "true" : "false");
   return 0;
 }
 
