@@ -4,7 +4,6 @@
 // SE3, and tracking of a spline under a bounded disturbance.
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <liekit/control/models.hpp>
 #include <liekit/control/pd.hpp>
@@ -12,7 +11,6 @@
 #include <liekit/spline.hpp>
 #include <numbers>
 #include <random>
-#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -74,6 +72,13 @@ auto closed_loop(const GeometricPd<G>& pd, const Ref& ref, const Disturbance& di
   };
 }
 
+// No disturbance, as one type: the closed loops of the tests below then share their
+// instantiations of the loop and of the integrator.
+template <class G>
+struct NoDisturbance {
+  typename G::Tangent operator()(double) const { return G::Tangent::Zero(); }
+};
+
 template <class G>
 auto state_of(const G& x, const typename G::Tangent& v) {
   return SecondOrder<G>::Group::from_parts(x, Rn<double, G::Dof>::from_vector(v));
@@ -96,7 +101,7 @@ TYPED_TEST(PdTracking, ErrorDynamicsMatchTheNotes) {
   kd(G::Dof - 1, 0) = 0.4;
   const GeometricPd<G> pd(kp, kd);
   const Motion<G> ref{G::Random(rng), T::Random()};
-  const auto f = closed_loop(pd, ref, [](double) { return T::Zero().eval(); });
+  const auto f = closed_loop(pd, ref, NoDisturbance<G>{});
   auto s = state_of<G>(ref(0).x * G::exp(tangent_with_angle<G>(rng, 1.0) * 0.8), T::Random());
   const double h = 1e-5;
   for (int k = 0; k < 5; ++k) {
@@ -129,7 +134,7 @@ TYPED_TEST(PdTracking, ConvergesFromLargeErrors) {
   for (int trial = 0; trial < 8; ++trial) {
     const Motion<G> ref{G::Random(rng), 0.5 * T::Random()};
     const G x0 = ref(0).x * G::exp(tangent_with_angle<G>(rng, angle(rng)));
-    const auto f = closed_loop(pd, ref, [](double) { return T::Zero().eval(); });
+    const auto f = closed_loop(pd, ref, NoDisturbance<G>{});
     const auto s = ode::integrate<ode::RKMK4>(f, 0.0, state_of<G>(x0, T::Random()), 12.0, 2400);
     const auto e =
         GeometricPd<G>::errors(G(s.template get<0>()), s.template get<1>().coeffs(), ref(12.0));
@@ -169,7 +174,7 @@ TEST(PdLyapunov, CorrectedGainCondition) {
   using G = SO3d;
   const GeometricPd<G> pd(kp, kd);
   const Motion<G> ref{G::Identity(), G::Tangent::Zero()};
-  const auto f = closed_loop(pd, ref, [](double) { return G::Tangent::Zero().eval(); });
+  const auto f = closed_loop(pd, ref, NoDisturbance<G>{});
   const G::Tangent e(1e-3, -2e-3, 0.5e-3);
   const double alpha = -c * kd / (2 * (kd - c));
   // e_X = log(X^-1) = -log X and e_v = -v for the identity reference
@@ -182,14 +187,35 @@ TEST(PdLyapunov, CorrectedGainCondition) {
   EXPECT_GT((V(1e-6) - V(-1e-6)) / 2e-6, 0);
 }
 
+// Whether s I - S is positive definite (S symmetric), i.e. every eigenvalue of S is below s: all
+// pivots of its Cholesky factorization positive.  Written out, as Eigen::LLT of the 3 x 3 and
+// 6 x 6 Jacobians costs this file 5 s of compile time.
+template <class M>
+bool eigenvalues_below(const M& S, double s) {
+  M A = s * M::Identity() - S;
+  for (int j = 0; j < A.rows(); ++j) {
+    for (int k = 0; k < j; ++k) A(j, j) -= A(j, k) * A(j, k);
+    if (!(A(j, j) > 0)) return false;
+    A(j, j) = std::sqrt(A(j, j));
+    for (int i = j + 1; i < A.rows(); ++i) {
+      for (int k = 0; k < j; ++k) A(i, j) -= A(i, k) * A(j, k);
+      A(i, j) /= A(j, j);
+    }
+  }
+  return true;
+}
+
 // Where the corrected condition holds, V decreases along every sampled trajectory started inside
 // the throttle (|e_X| < pi/2, and it stays inside), on SO3, SE2 and SE3.  (15.9) bounds the
 // cross term c <e_v, dl_expinv(e_X) e_v> by c |e_v|^2: right on SO3, where dl_expinv(e) is normal
 // with its symmetric part <= I; on SE2 and SE3 it is not normal, and the symmetric part exceeds
-// I by up to mu (growing with the translation error), which takes c mu off the k_d - c corner of
-// M.  The test measures mu along every trajectory and checks that M so corrected stays positive
-// semidefinite, so that the decrease asserted is one (15.9) predicts.  Integration error of RK4
-// at h = 1e-3 is ~1e-13 per step in V; allowed increase 1e-10.
+// I by some mu (growing with the translation error), which takes c mu off the k_d - c corner of
+// M.  With k_d - c (1 + mu) there M stays positive semidefinite up to mu_max = 2 for these gains:
+// the test checks at every step that the symmetric part stays below (1 + mu_max) I, and that it
+// does exceed I somewhere on SE2 and SE3 (never on SO3), so that the decrease asserted is one the
+// corrected (15.9) predicts.  Integration error of RK4 at h = 1e-3 is ~1e-13 per step in V;
+// allowed increase 1e-10.  (1e-9 above I: the symmetric part has the eigenvalue 1 exactly, along
+// e_X, and rounding must not count as an excess.)
 template <class G>
 class PdLyapunovDecrease : public ::testing::Test {};
 using LyapunovGroups = ::testing::Types<SO3d, SE2d, SE3d>;
@@ -200,12 +226,15 @@ TYPED_TEST(PdLyapunovDecrease, WhereTheConditionHolds) {
   using T = typename G::Tangent;
   const double kp = 4, kd = 4, c = 1;
   ASSERT_TRUE(pd_gains_stable(kp, kd, c));
+  // M with k_d - c (1 + mu) in its corner is positive semidefinite iff (k_d - c (1 + mu)) c k_p
+  // >= (c k_d / 2)^2.
+  const double mu_max = (kd - c * kd * kd / (4 * kp)) / c - 1;
+  ASSERT_NEAR(mu_max, 2.0, 1e-15);
   const GeometricPd<G> pd(kp, kd);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> angle(0.1, 1.5);
-  double mu = 0;  // the largest eigenvalue of sym(dl_expinv(e_X)) - I seen
-  // The sanitizer build (LIEKIT_TEST_LITE) samples 4 trajectories on SE2 and SE3 (2.6 s instead
-  // of 6.4 s there), all 10 on SO3.
+  bool exceeds_identity = false;
+  // The sanitizer build (LIEKIT_TEST_LITE) samples 4 trajectories on SE2 and SE3, all 10 on SO3.
 #ifdef LIEKIT_TEST_LITE
   const int trials = std::is_same_v<G, SO3d> ? 10 : 4;
 #else
@@ -213,7 +242,7 @@ TYPED_TEST(PdLyapunovDecrease, WhereTheConditionHolds) {
 #endif
   for (int trial = 0; trial < trials; ++trial) {
     const Motion<G> ref{G::Random(rng), T::Random()};
-    const auto f = closed_loop(pd, ref, [](double) { return T::Zero().eval(); });
+    const auto f = closed_loop(pd, ref, NoDisturbance<G>{});
     auto s = state_of<G>(ref(0).x * G::exp(tangent_with_angle<G>(rng, angle(rng))), T::Random());
     auto err = GeometricPd<G>::errors(G(s.template get<0>()), s.template get<1>().coeffs(), ref(0));
     double V = pd_lyapunov(err.e_x, err.e_v, kp, c);
@@ -228,22 +257,13 @@ TYPED_TEST(PdLyapunovDecrease, WhereTheConditionHolds) {
       V = V1;
       const typename G::Jacobian J = G::dl_expinv(err.e_x);
       const typename G::Jacobian sym = 0.5 * (J + J.transpose());
-      mu = std::max(mu,
-                    Eigen::SelfAdjointEigenSolver<typename G::Jacobian>(sym, Eigen::EigenvaluesOnly)
-                            .eigenvalues()
-                            .maxCoeff() -
-                        1.0);
+      ASSERT_TRUE(eigenvalues_below(sym, 1 + mu_max)) << "trial " << trial << " step " << k;
+      exceeds_identity = exceeds_identity || !eigenvalues_below(sym, 1 + 1e-9);
     }
     EXPECT_LT(V, 0.05 * V0);
   }
-  // M of (15.9) with k_d - c (1 + mu) in its corner: positive semidefinite.
-  const double a = c * kp, b = c * kd / 2, d = kd - c * (1 + mu);
-  EXPECT_GE(d, 0) << "mu " << mu;
-  EXPECT_GE(a * d - b * b, 0) << "mu " << mu;
-  if constexpr (std::is_same_v<G, SO3d>) {
-    EXPECT_LT(mu, 1e-12);  // symmetric part <= I
-  }
-  this->RecordProperty("mu", std::to_string(mu));
+  constexpr bool on_so3 = std::is_same_v<G, SO3d>;
+  EXPECT_EQ(exceeds_identity, !on_so3);
 }
 
 // An SE3 cubic B-spline reference under a disturbance |d| <= delta added to u.  With
