@@ -13,11 +13,14 @@ set(LIEKIT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
 # the quickest to run (under a minute and a half of tests each at -O0; docs/architecture.md).
 set(LIEKIT_SANITIZE_O0_TESTS tests_core tests_ceres tests_optim test_qp)
 
-# The tests of a Release build compile at -O2 rather than -O3: test_groups.cpp, the largest
-# unit, takes 168 s at -O2 against 294 s at -O3 (152 s at -O1, which would also drop strict
-# aliasing).  -O3 code is still built and run: the benchmarks and examples compile at -O3 and
-# run in ctest as smoke tests.
-option(LIEKIT_TESTS_O2 "Compile the tests at -O2 in Release builds (build time)" ON)
+# The tests of a Release build compile at -O1 -fstrict-aliasing rather than -O3 (the aliasing
+# rule is -O2's, kept so that the tests see the aliasing assumptions users' builds make):
+# test_groups.cpp takes 168 s at -O2 against 294 s at -O3 and 152 s at -O1; test_bundle.cpp
+# 82 s at -O2 against 65 s at -O1 (CPU seconds, side by side); docs/architecture.md.  -O3 code
+# is still built and run: the benchmarks and examples compile at -O3 and run in ctest as smoke
+# tests.
+option(LIEKIT_TESTS_O1 "Compile the tests at -O1 -fstrict-aliasing in Release builds (build time)"
+       ON)
 
 # One test executable per component, built from that component's test files.  In the
 # sanitizer build the files of an executable compile as unity units of up to eight files, four
@@ -102,9 +105,9 @@ function(liekit_add_test name)
       target_compile_options(${name} PRIVATE -O0)
     endif()
   endif()
-  if(LIEKIT_TESTS_O2)
+  if(LIEKIT_TESTS_O1)
     # after CMAKE_CXX_FLAGS_RELEASE on the command line, so it wins
-    target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)
+    target_compile_options(${name} PRIVATE "$<$<CONFIG:Release>:-O1;-fstrict-aliasing>")
   endif()
   liekit_target_defaults(${name})
 

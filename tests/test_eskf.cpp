@@ -380,11 +380,15 @@ constexpr Trial kTrials[] = {
 // its 9D total below the authors' Mahony on every trial and below Madgwick on at least 3 of 4
 // (on 06 it is not: the magnetometer's heading in motion is biased, docs/eskf.md).  The
 // sanitizer build leaves the rule's runs out (+40 % of the test's time; the code they run is
-// the filter above and estimate_rest, both covered by the synthetic tests).
+// the filter above and estimate_rest, both covered by the synthetic tests), and runs the first
+// trial only, with its per-trial checks (the reader and the filter on real data; the means need
+// all four).
 #ifdef LIEKIT_TEST_LITE
 constexpr bool kBroadRule = false;
+constexpr std::size_t kBroadTrials = 1;
 #else
 constexpr bool kBroadRule = true;
+constexpr std::size_t kBroadTrials = std::size(kTrials);
 #endif
 TEST(Eskf, BroadTrials) {
   namespace fs = std::filesystem;
@@ -392,7 +396,8 @@ TEST(Eskf, BroadTrials) {
   if (!fs::exists(dir / kTrials[0].file)) GTEST_SKIP() << dir << " not present";
   double mean9 = 0, mean_rule = 0;
   int better9 = 0, better6 = 0, rule_below_madgwick = 0;
-  for (const Trial& tr : kTrials) {
+  for (std::size_t k = 0; k < kBroadTrials; ++k) {
+    const Trial& tr = kTrials[k];
     SCOPED_TRACE(tr.file);
     const auto rec = broad::read_csv((dir / tr.file).string());
     const auto r9 = broad::rmse(rec, broad::run_eskf(rec, true));
@@ -415,6 +420,7 @@ TEST(Eskf, BroadTrials) {
     rule_below_madgwick += rule.total_deg < tr.madgwick9_total;
     mean_rule += rule.total_deg / 4;
   }
+  if (kBroadTrials < std::size(kTrials)) return;
   std::printf("mean 9D total %.3f, rest rule %.3f (Mahony 5.81, Madgwick 6.31)\n", mean9,
               mean_rule);
   EXPECT_LT(mean9, 5.81);

@@ -407,11 +407,22 @@ void long_helix(int num_poses, double climb, const HelixBounds& global_bounds,
 //   "no divergence".
 constexpr HelixBounds kStrict{1e-3, 1.2, 2.0};
 
+// The sanitizer build skips the two SE3 helices (72 s there): past the first window they run
+// the code paths of the SE2 helix (the one test of the dropping window) and of the SE3 tests
+// above, which it does run; what they add is statistics over many poses, which the Release
+// build checks.
+#ifndef LIEKIT_TEST_LITE
+constexpr bool kLongSE3Helices = true;
+#else
+constexpr bool kLongSE3Helices = false;
+#endif
+
 TEST(FixedLag, LongHelixStaysWithBatchSE2) {
   long_helix<SE2d>(1200, 0.0, kStrict, kStrict);
 }
 // A flat helix (a circle in space): the window stays within ~50 m of the first pose.
 TEST(FixedLag, LongFlatHelixStaysWithBatchSE3) {
+  if (!kLongSE3Helices) GTEST_SKIP() << "Release build only (see kLongSE3Helices)";
   long_helix<SE3d>(600, 0.0, kStrict, kStrict);
 }
 // The rising helix (0.1 m a pose, 100 m at the end) shows the limit of the global frame (see
@@ -424,6 +435,7 @@ TEST(FixedLag, LongFlatHelixStaysWithBatchSE3) {
 // 5x the batch's (measured 1.2x and 3.8x over the two halves), absolute error 2.5x (1.5x and
 // 1.9x).
 TEST(FixedLag, LongRisingHelixGlobalFrameWandersSE3) {
+  if (!kLongSE3Helices) GTEST_SKIP() << "Release build only (see kLongSE3Helices)";
   long_helix<SE3d>(1000, 0.1, {1e-3, 5.0, 2.5}, kStrict);
 }
 
