@@ -404,11 +404,11 @@ template <int N>
 using MatL = Eigen::Matrix<long double, N, N>;
 
 // sum_k c(k) A^k, stopped once two consecutive terms are below 1e-24 of the sum (two, because
-// the Bernoulli series has zero odd terms) or after max_terms.
+// the Bernoulli series has zero odd terms) or after max_terms.  N may be Eigen::Dynamic.
 template <int N, class Coefficient>
 MatL<N> matrix_series(const MatL<N>& A, Coefficient c, int max_terms = 400) {
-  MatL<N> sum = MatL<N>::Zero();
-  MatL<N> power = MatL<N>::Identity();
+  MatL<N> sum = MatL<N>::Zero(A.rows(), A.cols());
+  MatL<N> power = MatL<N>::Identity(A.rows(), A.cols());
   int small = 0;
   for (int k = 0; k < max_terms; ++k) {
     const MatL<N> term = c(k) * power;
@@ -418,7 +418,11 @@ MatL<N> matrix_series(const MatL<N>& A, Coefficient c, int max_terms = 400) {
     } else {
       small = 0;
     }
-    power = (power * A).eval();
+    if constexpr (N == Eigen::Dynamic) {
+      power = power.lazyProduct(A).eval();  // no general-product kernels for long double
+    } else {
+      power = (power * A).eval();
+    }
   }
   return sum;
 }
