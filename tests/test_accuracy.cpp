@@ -428,17 +428,24 @@ void measure_operations(const OperationSample<G>& s, double theta, Report& r) {
 }
 
 // Every 16th angle of the grid (62 per decade in Release) but those within 1e-9 of pi, log's
-// cut, and the last one, pi - 1e-9; S3's angles above pi likewise.
+// cut, and the last one, pi - 1e-9; S3's angles above pi likewise.  The sanitizer build
+// (LIEKIT_TEST_LITE) looks for memory and undefined-behaviour errors, which depend on the code
+// paths, not on the values: every 64th there.
+#ifdef LIEKIT_TEST_LITE
+constexpr std::size_t kOperationStride = 64;
+#else
+constexpr std::size_t kOperationStride = 16;
+#endif
 std::vector<double> operation_angles(bool beyond_pi) {
   std::vector<double> angles;
   const auto grid = accuracy_angles();
-  for (std::size_t i = 0; i < grid.size(); i += 16) {
+  for (std::size_t i = 0; i < grid.size(); i += kOperationStride) {
     if (grid[i] <= kPi - 1e-9) angles.push_back(grid[i]);
   }
   angles.push_back(grid.back());
   if (beyond_pi) {
     const auto beyond = beyond_pi_angles();
-    for (std::size_t i = 0; i < beyond.size(); i += 16) angles.push_back(beyond[i]);
+    for (std::size_t i = 0; i < beyond.size(); i += kOperationStride) angles.push_back(beyond[i]);
     angles.push_back(beyond.back());
   }
   return angles;

@@ -19,8 +19,11 @@
 #include "broad/filters.hpp"
 #include "liekit/estimation/imu.hpp"
 #include "liekit/estimation/mahony.hpp"
+#include "test_throws.hpp"
 
 namespace test_attitude {
+
+using liekit_test::ThrowsNaming;
 
 namespace fs = std::filesystem;
 namespace est = liekit::estimation;
@@ -150,7 +153,8 @@ TEST(BroadMetric, SkipsRestAndMissingTruthButNotANanEstimate) {
   EXPECT_NEAR(r.total_deg, std::sqrt((9.0 + 16.0) / 2), 1e-9);  // samples 2 and 3 only
   q[2].coeffs().setConstant(kNan);                              // a diverged filter must not score
   EXPECT_TRUE(std::isnan(broad::rmse(rec, q).total_deg));
-  EXPECT_THROW(broad::rmse(rec, std::vector<Quaterniond>(3)), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { broad::rmse(rec, std::vector<Quaterniond>(3)); }, {"broad::rmse", "3 estimates for"}));
 }
 
 // A level sensor on the ENU axes, in BROAD's lab field: the authors' init is then the true NWU

@@ -14,8 +14,11 @@
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
 #include "liekit/spline/bezier.hpp"
+#include "test_throws.hpp"
 
 namespace test_bezier {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::R3d;
 using liekit::SE2d;
@@ -381,16 +384,19 @@ TEST(Bezier, RejectsBadInput) {
   const auto x = random_walk<SO3d>(3, 0.5, urbg);
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(S::interpolate_c1({0.0}, {x[0]}), std::invalid_argument);
-  EXPECT_THROW(S::interpolate_c1({0.0, 1.0, 1.0}, x), std::invalid_argument);
-  EXPECT_THROW(S::interpolate_c1({0.0, 2.0, 1.0}, x), std::invalid_argument);
-  EXPECT_THROW(S::interpolate_c1({0.0, 1.0, inf}, x), std::invalid_argument);
-  EXPECT_THROW(S::interpolate_c2({nan, 1.0, 2.0}, x), std::invalid_argument);
-  EXPECT_THROW(S::interpolate_c2({0.0, 1.0}, x), std::invalid_argument);
-  EXPECT_THROW(S::cubic(x[0], SO3d::Tangent::Zero(), x[1], SO3d::Tangent::Zero(), 1.0, 1.0),
-               std::invalid_argument);
+  const auto rejects = [](auto make, const char* what) {
+    EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(make, {"spline::BezierSpline", what}));
+  };
+  rejects([&] { S::interpolate_c1({0.0}, {x[0]}); }, "at least 2 points, got 1");
+  rejects([&] { S::interpolate_c1({0.0, 1.0, 1.0}, x); }, "(time 2)");
+  rejects([&] { S::interpolate_c1({0.0, 2.0, 1.0}, x); }, "(time 2)");
+  rejects([&] { S::interpolate_c1({0.0, 1.0, inf}, x); }, "time 2 is not finite");
+  rejects([&] { S::interpolate_c2({nan, 1.0, 2.0}, x); }, "time 0 is not finite");
+  rejects([&] { S::interpolate_c2({0.0, 1.0}, x); }, "got 2 times for 3 points");
+  const SO3d::Tangent zero = SO3d::Tangent::Zero();
+  rejects([&] { S::cubic(x[0], zero, x[1], zero, 1.0, 1.0); }, "(time 1)");
   using Q = liekit::spline::BezierSpline<2, SO3d>;
-  EXPECT_THROW(Q::quadratic(x[0], SO3d::Tangent::Zero(), x[1], 2.0, 1.0), std::invalid_argument);
+  rejects([&] { Q::quadratic(x[0], zero, x[1], 2.0, 1.0); }, "(time 1)");
 }
 
 }  // namespace test_bezier

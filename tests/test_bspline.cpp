@@ -618,8 +618,12 @@ TYPED_TEST(BSplineOnGroups, SetControlPointEqualsARebuild) {
           EXPECT_TRUE((SameJacobians<K, G>(J1, J2))) << "K = " << K << ", set " << i;
         }
       }
-      EXPECT_THROW(s.set_control_point(n, G::Identity()), std::out_of_range);
-      EXPECT_THROW(s.set_control_point(-1, G::Identity()), std::out_of_range);
+      const std::string range = " is outside 0.." + std::to_string(n - 1);
+      EXPECT_TRUE(ThrowsNaming<std::out_of_range>(
+          [&] { s.set_control_point(n, G::Identity()); },
+          {"BSpline::set_control_point", "control point " + std::to_string(n) + range}));
+      EXPECT_TRUE(ThrowsNaming<std::out_of_range>([&] { s.set_control_point(-1, G::Identity()); },
+                                                  {"control point -1" + range}));
     }
   });
 }
@@ -714,48 +718,67 @@ TEST(BSpline, ConstructorsRejectBadInput) {
   EXPECT_NO_THROW(S3(std::vector<double>{0, 1}, four));
   EXPECT_NO_THROW(S3(std::vector<double>{0, 0, 0, 1, 2, 2, 2, 2, 9, 9}, ctrl));  // repeated knots
 
+  // each message names the spline and what was wrong (one lambda per constructor: compile time)
+  using Knots = std::vector<double>;
+  using Points = std::vector<SE3d>;
+  const auto uniform_rejects = [](double t0, double dt, const Points& points,
+                                  const std::string& what) {
+    return ThrowsNaming<std::invalid_argument>([&] { S3(t0, dt, points); },
+                                               {"spline::BSpline: ", what});
+  };
+  const auto knots_reject = [](const Knots& knots, const Points& points, const std::string& what) {
+    return ThrowsNaming<std::invalid_argument>([&] { S3(knots, points); },
+                                               {"spline::BSpline: ", what});
+  };
   // fewer than K + 1 control points
-  EXPECT_THROW(S3(0.0, 0.1, three), std::invalid_argument);
-  EXPECT_THROW(S3(0.0, 0.1, {}), std::invalid_argument);
-  EXPECT_THROW(S3(std::vector<double>{0, 1, 2, 3, 4, 5, 6}, three), std::invalid_argument);
-  EXPECT_THROW(S3(std::vector<double>{0, 1}, three), std::invalid_argument);
-  EXPECT_THROW((BSpline<1, SE3d>(0.0, 1.0, {ctrl[0]})), std::invalid_argument);
+  const char* few = "control points, got 3";
+  EXPECT_TRUE(uniform_rejects(0.0, 0.1, three, few));
+  EXPECT_TRUE(uniform_rejects(0.0, 0.1, {}, "control points, got 0"));
+  EXPECT_TRUE(knots_reject(Knots{0, 1, 2, 3, 4, 5, 6}, three, few));
+  EXPECT_TRUE(knots_reject(Knots{0, 1}, three, few));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { BSpline<1, SE3d>(0.0, 1.0, {ctrl[0]}); },
+                                                  {"spline::BSpline: ", "control points, got 1"}));
   // dt <= 0 or t0, dt not finite
+  const char* uniform = "finite t0 and dt > 0";
   for (double dt : {0.0, -0.1, kNaN, kInf, -kInf}) {
-    EXPECT_THROW(S3(0.0, dt, ctrl), std::invalid_argument) << "dt = " << dt;
+    EXPECT_TRUE(uniform_rejects(0.0, dt, ctrl, uniform)) << "dt = " << dt;
   }
   for (double t0 : {kNaN, kInf, -kInf}) {
-    EXPECT_THROW(S3(t0, 0.1, ctrl), std::invalid_argument) << "t0 = " << t0;
+    EXPECT_TRUE(uniform_rejects(t0, 0.1, ctrl, uniform)) << "t0 = " << t0;
   }
   // decreasing knots (full and clamped)
   for (std::size_t j = 1; j < full.size(); ++j) {
     auto k = full;
     std::swap(k[j - 1], k[j]);
-    EXPECT_THROW(S3(k, ctrl), std::invalid_argument) << "swap " << j;
+    EXPECT_TRUE(knots_reject(k, ctrl, "non-decreasing (knot " + std::to_string(j) + ")"))
+        << "swap " << j;
   }
-  EXPECT_THROW(S3(std::vector<double>{0, 2, 1, 3}, ctrl), std::invalid_argument);
+  EXPECT_TRUE(knots_reject(Knots{0, 2, 1, 3}, ctrl, "non-decreasing (knot 2)"));
   // wrong knot count: neither n + K + 1 = 10 nor n - K + 1 = 4
   for (std::size_t count : {0, 1, 2, 3, 5, 6, 8, 9, 11, 12}) {
     std::vector<double> k(count);
     for (std::size_t j = 0; j < count; ++j) k[j] = static_cast<double>(j);
-    EXPECT_THROW(S3(k, ctrl), std::invalid_argument) << count << " knots";
+    EXPECT_TRUE(knots_reject(k, ctrl, "knots (or n - K + 1), got " + std::to_string(count)))
+        << count << " knots";
   }
   // non-finite knots
   for (double bad : {kNaN, kInf, -kInf}) {
     for (std::size_t j : {std::size_t{0}, std::size_t{4}, std::size_t{9}}) {
       auto k = full;
       k[j] = bad;
-      EXPECT_THROW(S3(k, ctrl), std::invalid_argument) << "knot " << j << " = " << bad;
+      EXPECT_TRUE(knots_reject(k, ctrl, "knot " + std::to_string(j) + " is not finite"))
+          << "knot " << j << " = " << bad;
     }
     auto k = clamped;
     k[1] = bad;
-    EXPECT_THROW(S3(k, ctrl), std::invalid_argument) << "clamped knot 1 = " << bad;
+    EXPECT_TRUE(knots_reject(k, ctrl, "knot 1 is not finite")) << "clamped knot 1 = " << bad;
   }
   // empty valid interval [tau_K, tau_n]
-  EXPECT_THROW(S3(std::vector<double>(10, 2.0), ctrl), std::invalid_argument);
-  EXPECT_THROW(S3(std::vector<double>{0, 1, 2, 3, 3, 3, 3, 7, 8, 9}, ctrl), std::invalid_argument);
-  EXPECT_THROW(S3(std::vector<double>{1, 1, 1, 1}, ctrl), std::invalid_argument);
-  EXPECT_THROW(S3(std::vector<double>{5, 5}, four), std::invalid_argument);
+  const char* empty = "[tau_K, tau_n] is empty";
+  EXPECT_TRUE(knots_reject(Knots(10, 2.0), ctrl, empty));
+  EXPECT_TRUE(knots_reject(Knots{0, 1, 2, 3, 3, 3, 3, 7, 8, 9}, ctrl, empty));
+  EXPECT_TRUE(knots_reject(Knots{1, 1, 1, 1}, ctrl, empty));
+  EXPECT_TRUE(knots_reject(Knots{5, 5}, four, empty));
 }
 
 // At an interior knot x and its derivatives of order < K are continuous: across knot -+ delta

@@ -61,8 +61,11 @@ TYPED_TEST(Conversions, SO2AndU1) {
     EXPECT_TRUE(MatrixNear(R.rotation2d().toRotationMatrix(), R.matrix(), tol));
     EXPECT_TRUE(MatrixNear(U1::from_rotation2d(z.rotation2d()).coeffs(), z.coeffs(), tol));
   }
-  EXPECT_THROW(U1::from_complex(S(0), S(0)), std::invalid_argument);
-  EXPECT_THROW(U1::from_complex(std::numeric_limits<S>::quiet_NaN(), S(1)), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([] { U1::from_complex(S(0), S(0)); },
+                                                  {"U1::from_complex", "is zero"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [] { U1::from_complex(std::numeric_limits<S>::quiet_NaN(), S(1)); },
+      {"U1::from_complex", "not finite"}));
   const U1 n = U1::from_complex(S(3), S(4));
   EXPECT_TRUE(MatrixNear(n.coeffs(), Eigen::Matrix<S, 2, 1>(S(0.6), S(0.8)), tol));
 }
@@ -110,9 +113,12 @@ TYPED_TEST(Conversions, FromTwoVectors) {
   }
   check(V::UnitX(), (-V::UnitX()).eval(), true);
   check(V::UnitZ(), (-V::UnitZ()).eval(), true);
-  EXPECT_THROW(S3::from_two_vectors(V::Zero(), V::UnitX()), std::invalid_argument);
-  EXPECT_THROW(S3::from_two_vectors(V::UnitX(), V::Constant(std::numeric_limits<S>::infinity())),
-               std::invalid_argument);
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>([] { S3::from_two_vectors(V::Zero(), V::UnitX()); },
+                                          {"S3::from_two_vectors", "finite and non-zero"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [] { S3::from_two_vectors(V::UnitX(), V::Constant(std::numeric_limits<S>::infinity())); },
+      {"S3::from_two_vectors", "finite and non-zero"}));
 }
 
 TYPED_TEST(Conversions, SO3FromMatrixAndProject) {
@@ -146,14 +152,18 @@ TYPED_TEST(Conversions, SO3FromMatrixAndProject) {
   }
   M bad = M::Identity();
   bad(0, 1) = S(0.1);
-  EXPECT_THROW(SO3::from_matrix(bad), std::invalid_argument) << "not orthonormal";
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { SO3::from_matrix(bad); },
+                                                  {"SO3::from_matrix", "not orthonormal"}));
   M reflection = M::Identity();
   reflection(2, 2) = S(-1);
-  EXPECT_THROW(SO3::from_matrix(reflection), std::invalid_argument) << "det < 0";
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { SO3::from_matrix(reflection); },
+                                                  {"SO3::from_matrix", "reflection (det < 0)"}));
   M nan = M::Identity();
   nan(1, 1) = std::numeric_limits<S>::quiet_NaN();
-  EXPECT_THROW(SO3::from_matrix(nan), std::invalid_argument) << "NaN";
-  EXPECT_THROW(SO3::from_matrix(M::Zero()), std::invalid_argument) << "zero";
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { SO3::from_matrix(nan); },
+                                                  {"SO3::from_matrix", "not finite"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([] { SO3::from_matrix(M::Zero()); },
+                                                  {"SO3::from_matrix", "not orthonormal"}));
 }
 
 TYPED_TEST(Conversions, QuaternionOrders) {
@@ -177,11 +187,14 @@ TYPED_TEST(Conversions, QuaternionOrders) {
   EXPECT_TRUE(MatrixNear(a.rotation_matrix(), qe.normalized().toRotationMatrix(), tol));
   // the order matters: swapping w and x gives another rotation
   EXPECT_FALSE(S3::from_xyzw(w, y, z, x).isApprox(a));
-  EXPECT_THROW(S3::from_xyzw(S(0), S(0), S(0), S(0)), std::invalid_argument);
-  EXPECT_THROW(S3::from_wxyz(std::numeric_limits<S>::quiet_NaN(), S(0), S(0), S(1)),
-               std::invalid_argument);
-  EXPECT_THROW(liekit::SO3<S>::from_quaternion(Eigen::Quaternion<S>(S(0), S(0), S(0), S(0))),
-               std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([] { S3::from_xyzw(S(0), S(0), S(0), S(0)); },
+                                                  {"S3::from_xyzw", "quaternion is zero"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [] { S3::from_wxyz(std::numeric_limits<S>::quiet_NaN(), S(0), S(0), S(1)); },
+      {"S3::from_xyzw", "quaternion is not finite"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [] { liekit::SO3<S>::from_quaternion(Eigen::Quaternion<S>(S(0), S(0), S(0), S(0))); },
+      {"quaternion is zero"}));
 }
 
 TYPED_TEST(Conversions, EigenAngleAxisInterop) {
@@ -233,9 +246,11 @@ TYPED_TEST(Conversions, RigidMotionParts) {
   }
   Eigen::Matrix<S, 4, 4> M = Eigen::Matrix<S, 4, 4>::Identity();
   M(3, 0) = S(0.5);
-  EXPECT_THROW(SE3::from_matrix(M), std::invalid_argument) << "last row";
-  EXPECT_THROW(SE3::from_xyz_qxyzw(S(0), S(0), S(0), S(0), S(0), S(0), S(0)),
-               std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { SE3::from_matrix(M); },
+                                                  {"SE3::from_matrix", "last row"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [] { SE3::from_xyz_qxyzw(S(0), S(0), S(0), S(0), S(0), S(0), S(0)); },
+      {"quaternion is zero"}));
   for (const SE2& T : group_samples<SE2>(100, 59)) {
     const auto t = T.translation();
     // storage (x, y, re, im)
@@ -248,9 +263,11 @@ TYPED_TEST(Conversions, RigidMotionParts) {
   }
   Eigen::Matrix<S, 3, 3> reflection = Eigen::Matrix<S, 3, 3>::Identity();
   reflection(1, 1) = S(-1);
-  EXPECT_THROW(SE2::from_matrix(reflection), std::invalid_argument);
-  EXPECT_THROW(liekit::SO2<S>::from_matrix(reflection.template topLeftCorner<2, 2>()),
-               std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { SE2::from_matrix(reflection); },
+                                                  {"from_matrix", "reflection (det < 0)"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { liekit::SO2<S>::from_matrix(reflection.template topLeftCorner<2, 2>()); },
+      {"SO2::from_matrix", "reflection (det < 0)"}));
 }
 
 }  // namespace test_conversions

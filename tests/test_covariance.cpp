@@ -24,8 +24,11 @@
 #include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/problem.hpp"
+#include "test_throws.hpp"
 
 namespace test_covariance {
+
+using liekit_test::ThrowsNaming;
 
 using Eigen::MatrixXd;
 using Eigen::Vector2d;
@@ -291,7 +294,8 @@ TEST(Covariance, BlocksAreThoseOfTheInverseOfJtJ) {
   ASSERT_TRUE(sparse.compute(gp.problem, {{2, 5}, {5, 2}})) << sparse.message();
   EXPECT_LT((sparse.block(2, 5) - sparse.block(5, 2).transpose()).norm(),
             kMethodsTol * scale(C, layout, 2, 5));
-  EXPECT_THROW(sparse.block(1, 1), std::invalid_argument);  // not requested this time
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(  // not requested this time
+      [&] { sparse.block(1, 1); }, {"optim::Covariance", "block (1, 1)"}));
 
   // The Eigen backend gives the same blocks as the default (CHOLMOD when built with it).
   Covariance ldlt(CovarianceOptions{.method = Method::Sparse,
@@ -316,7 +320,8 @@ TEST(Covariance, GaugeFreeProblem) {
   Covariance dense(CovarianceOptions{.method = Method::Dense});
   EXPECT_FALSE(dense.compute(gp.problem, pairs));
   EXPECT_FALSE(dense.message().empty());
-  EXPECT_THROW(dense.block(0, 0), std::invalid_argument);  // nothing is kept
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(  // nothing is kept
+      [&] { dense.block(0, 0); }, {"optim::Covariance", "block (0, 0)"}));
   for (const auto solver :
        {liekit::optim::SparseLinearSolver::EigenLDLT, liekit::optim::SparseLinearSolver::Cholmod}) {
     if (solver == liekit::optim::SparseLinearSolver::Cholmod && !liekit::optim::has_cholmod()) {
@@ -389,14 +394,19 @@ TEST(Covariance, ErrorsAndFailures) {
     EXPECT_TRUE(cov.compute(gp.problem, {{1, 2}})) << cov.message();
     EXPECT_TRUE(cov.message().empty());
     // Pose 0 is constant: no covariance, in either position; unknown variables likewise.
-    EXPECT_THROW(cov.compute(gp.problem, {{0, 1}}), std::invalid_argument);
-    EXPECT_THROW(cov.compute(gp.problem, {{2, 2}, {1, 0}}), std::invalid_argument);
-    EXPECT_THROW(cov.compute(gp.problem, {{1, 7}}), std::invalid_argument);
-    EXPECT_THROW(cov.compute(gp.problem, {{-1, 1}}), std::invalid_argument);
+    const auto rejects = [&](const std::vector<std::pair<int, int>>& pairs, const char* what) {
+      EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { cov.compute(gp.problem, pairs); },
+                                                      {"optim::Covariance", what}));
+    };
+    rejects({{0, 1}}, "variable 0 is constant");
+    rejects({{2, 2}, {1, 0}}, "variable 0 is constant");
+    rejects({{1, 7}}, "variable 7 is not in the problem");
+    rejects({{-1, 1}}, "variable -1 is not in the problem");
     mode = 1;
     EXPECT_FALSE(cov.compute(gp.problem, {{1, 2}}));
     EXPECT_FALSE(cov.message().empty());
-    EXPECT_THROW(cov.block(1, 2), std::invalid_argument);
+    EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { cov.block(1, 2); },
+                                                    {"optim::Covariance", "block (1, 2)"}));
     mode = 2;
     EXPECT_FALSE(cov.compute(gp.problem, {{1, 2}}));
     EXPECT_FALSE(cov.message().empty());

@@ -15,8 +15,11 @@
 #include "broad/filters.hpp"
 #include "liekit/estimation/eskf.hpp"
 #include "liekit/numerical_diff.hpp"
+#include "test_throws.hpp"
 
 namespace test_eskf {
+
+using liekit_test::ThrowsNaming;
 
 using Eigen::Vector3d;
 using liekit::S3d;
@@ -103,7 +106,9 @@ TEST(Eskf, InitializesFromTheRestPhaseOfASampleRun) {
   // At rest throughout: the first init_time = 1 s, 10 samples of 0.1 s.
   for (ImuSample& s : samples) s.gyr.x() = 0.01;
   EXPECT_EQ(f.initialize_at_rest(samples, dt), 10u);
-  EXPECT_THROW(f.initialize_at_rest(std::span<const ImuSample>(), dt), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { f.initialize_at_rest(std::span<const ImuSample>(), dt); },
+      {"AttitudeEskf::initialize_at_rest", "no samples"}));
 }
 
 // ---- The rest phase: estimate_rest on synthetic data of known noise ---------------------------

@@ -21,8 +21,11 @@
 #include "liekit/posegraph/synthetic.hpp"
 #include "liekit/se2.hpp"
 #include "liekit/se3.hpp"
+#include "test_throws.hpp"
 
 namespace test_fixed_lag {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -472,20 +475,15 @@ TEST(FixedLag, ProblemSizeIsConstantSE3) {
 
 // ---- bad input ---------------------------------------------------------------------------------
 
-// EXPECT_THROW with a check that the message names `what`.
+// f() throws std::invalid_argument naming the smoother and `what`.
 template <class F>
 void expect_invalid(F f, const std::string& what) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one naming " << what;
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(f, {"posegraph::FixedLagSmoother", what}));
 }
 
 TEST(FixedLag, BadInputThrows) {
-  EXPECT_THROW(FixedLagSmoother<SE2d>(0), std::invalid_argument);
-  EXPECT_THROW(FixedLagSmoother<SE2d>(-3), std::invalid_argument);
+  expect_invalid([] { FixedLagSmoother<SE2d>(0); }, "at least one pose, got 0");
+  expect_invalid([] { FixedLagSmoother<SE2d>(-3); }, "at least one pose, got -3");
 
   FixedLagSmoother<SE2d> s(2);
   EXPECT_FALSE(s.update().converged());  // no pose yet: nothing to solve, nothing breaks

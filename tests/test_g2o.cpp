@@ -20,8 +20,11 @@
 #include "liekit/posegraph/spanning_tree.hpp"
 #include "liekit/se2.hpp"
 #include "liekit/se3.hpp"
+#include "test_throws.hpp"
 
 namespace test_g2o {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -424,10 +427,12 @@ TEST(G2oInformation, NoPositiveDirectionIsAnError) {
 TEST(G2oRead, OptionsAreChecked) {
   pg::G2oReadOptions options;
   options.eigenvalue_floor = 0;
-  EXPECT_THROW(read<SE2d>(vertex2(0) + vertex2(1) + edge2(0, 1), options), std::invalid_argument);
+  const auto reads = [&] { read<SE2d>(vertex2(0) + vertex2(1) + edge2(0, 1), options); };
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(reads, {"read_g2o", "eigenvalue_floor = 0"}));
   options = {};
   options.quaternion_tolerance = -1;
-  EXPECT_THROW(read<SE2d>(vertex2(0) + vertex2(1) + edge2(0, 1), options), std::invalid_argument);
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>(reads, {"read_g2o", "quaternion_tolerance = -1"}));
 }
 
 TEST(G2oRead, AnErrorOnTheLastLineReturnsNothing) {
@@ -447,7 +452,7 @@ TEST(G2oRead, MissingFileNamesIt) {
   } catch (const pg::G2oError& e) {
     expect_all(e.what(), {path, "cannot open"});
   }
-  EXPECT_THROW(pg::g2o_dimension(path), pg::G2oError);
+  EXPECT_TRUE(ThrowsNaming<pg::G2oError>([&] { pg::g2o_dimension(path); }, {path, "cannot open"}));
 }
 
 TEST(G2oDimension, FromTheFirstTagAndErrorsWhenNoneOrMixed) {
@@ -541,13 +546,16 @@ TYPED_TEST(SpanningTree, BadIndicesThrow) {
   using G = TypeParam;
   std::mt19937_64 urbg(1);
   const std::vector<G> x = random_poses<G>(3, urbg);
-  EXPECT_THROW(pg::spanning_tree_initial(2, std::vector<pg::Edge<G>>{exact_edge(x, 0, 2)}),
-               std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::spanning_tree_initial(2, std::vector<pg::Edge<G>>{exact_edge(x, 0, 2)}); },
+      {"spanning_tree_initial", "edge 0 joins poses 0 and 2, outside 0..1"}));
   pg::Edge<G> negative = exact_edge(x, 0, 1);
   negative.i = -1;
-  EXPECT_THROW(pg::spanning_tree_initial(3, std::vector<pg::Edge<G>>{negative}),
-               std::invalid_argument);
-  EXPECT_THROW(pg::spanning_tree_initial<G>(-1, {}), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::spanning_tree_initial(3, std::vector<pg::Edge<G>>{negative}); },
+      {"spanning_tree_initial", "edge 0 joins poses -1 and 1, outside 0..2"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([] { pg::spanning_tree_initial<G>(-1, {}); },
+                                                  {"spanning_tree_initial", "num_poses", "-1"}));
 }
 
 // ---- write / read round trips
@@ -643,14 +651,19 @@ TEST(G2oWrite, InconsistentInputThrowsBeforeWriting) {
   std::mt19937_64 urbg(2);
   pg::Graph<SE2d> graph = random_graph<SE2d>(urbg);
   std::ostringstream s;
-  EXPECT_THROW(pg::write_g2o(s, graph, std::vector<SE2d>(3)), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::write_g2o(s, graph, std::vector<SE2d>(3)); },
+      {"write_g2o", "(" + std::to_string(graph.num_poses()) + "), got 3"}));
   graph.edges[0].j = 99;
-  EXPECT_THROW(pg::write_g2o(s, graph, graph.initial), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::write_g2o(s, graph, graph.initial); },
+      {"write_g2o", "edge 0 joins poses " + std::to_string(graph.edges[0].i) + " and 99"}));
   EXPECT_TRUE(s.str().empty());
   graph = random_graph<SE2d>(urbg);
   std::ostringstream failed;
   failed.setstate(std::ios::badbit);
-  EXPECT_THROW(pg::write_g2o(failed, graph, graph.initial), std::runtime_error);
+  EXPECT_TRUE(ThrowsNaming<std::runtime_error>([&] { pg::write_g2o(failed, graph, graph.initial); },
+                                               {"write_g2o", "stream failed"}));
 }
 
 TEST(G2oWrite, PathOverloadReplacesAtomicallyAndKeepsTheOldFileOnFailure) {
@@ -675,7 +688,8 @@ TEST(G2oWrite, PathOverloadReplacesAtomicallyAndKeepsTheOldFileOnFailure) {
     std::ifstream in(path);
     return std::string(std::istreambuf_iterator<char>(in), {});
   }();
-  EXPECT_THROW(pg::write_g2o(path, graph, std::vector<SE3d>(2)), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::write_g2o(path, graph, std::vector<SE3d>(2)); }, {"write_g2o", "got 2"}));
   {
     std::ifstream in(path);
     EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), before);

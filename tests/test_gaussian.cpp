@@ -21,6 +21,8 @@
 
 namespace test_gaussian {
 
+using liekit_test::ThrowsNaming;
+
 using liekit::Bundle;
 using liekit::SE2d;
 using liekit::SE3d;
@@ -111,14 +113,20 @@ TEST(Gaussian, RejectsInvalidCovariances) {
         << e.what();
   }
   Eigen::Matrix3d D = Eigen::Vector3d(1, -0.1, 1).asDiagonal();  // indefinite
-  EXPECT_THROW(Gaussian<SE2d>(m, D), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { Gaussian<SE2d>(m, D); },
+                                                  {"liekit::Gaussian:", "eigenvalue -0.1"}));
   Eigen::Matrix3d N = Eigen::Matrix3d::Identity();
   N(1, 1) = std::nan("");
-  EXPECT_THROW(Gaussian<SE2d>(m, N), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { Gaussian<SE2d>(m, N); }, {"liekit::Gaussian:", "covariance is not finite"}));
   SE2d bad = m;
   bad.coeffs()(0) = std::nan("");
-  EXPECT_THROW(Gaussian<SE2d>(bad, Eigen::Matrix3d::Identity()), std::invalid_argument);
-  EXPECT_THROW(Gaussian<SE2d>::from_left(m, D), std::invalid_argument);
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>([&] { Gaussian<SE2d>(bad, Eigen::Matrix3d::Identity()); },
+                                          {"liekit::Gaussian:", "mean is not finite"}));
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>([&] { Gaussian<SE2d>::from_left(m, D); },
+                                          {"liekit::Gaussian::from_left:", "eigenvalue -0.1"}));
 }
 
 TEST(Gaussian, SymmetrizesWithinToleranceAndAcceptsSingular) {
@@ -374,7 +382,11 @@ TEST(Gaussian, NanPropagatesToTheResult) {
   const Gaussian<SE2d> nan_cov = Gaussian<SE2d>::unchecked(g.mean(), C);
   EXPECT_FALSE(est::propagate_unscented(nan_cov, f).is_finite());
   EXPECT_TRUE(std::isnan(nan_cov.mahalanobis(g.mean())));
-  EXPECT_THROW(est::propagate_unscented(g, f, {1.0, 0.0, -3.0}), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] {
+        est::propagate_unscented(g, f, {1.0, 0.0, -3.0});
+      },
+      {"propagate_unscented", "alpha^2 (n + kappa)"}));
 }
 
 }  // namespace test_gaussian

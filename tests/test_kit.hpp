@@ -30,6 +30,7 @@
 #include "liekit/detail/numerics.hpp"
 #include "liekit/liekit.hpp"
 #include "liekit/numerical_diff.hpp"
+#include "test_throws.hpp"
 
 namespace liekit_test {
 

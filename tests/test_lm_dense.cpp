@@ -30,8 +30,11 @@
 #include <vector>
 
 #include "liekit/optim/lm_dense.hpp"
+#include "test_throws.hpp"
 
 namespace test_lm_dense {
+
+using liekit_test::ThrowsNaming;
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -750,16 +753,20 @@ TEST(LmDense, ValidationThrowsForMalformedProblemsAndOptions) {
   const VectorXd x0 = vec({-1.2, 1});
   auto no_residuals = rosenbrock_problem();
   no_residuals.num_residuals = 0;
-  EXPECT_THROW(liekit::optim::solve(no_residuals, x0), std::invalid_argument);
+  const auto rejects = [&](const auto& problem, const Options& options, const char* what) {
+    EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+        [&] { liekit::optim::solve(problem, x0, options); }, {"optim::lm_dense", what}));
+  };
+  rejects(no_residuals, Options(), "num_residuals");
   auto no_plus = rosenbrock_problem();
   no_plus.plus = nullptr;
-  EXPECT_THROW(liekit::optim::solve(no_plus, x0), std::invalid_argument);
+  rejects(no_plus, Options(), "plus is not set");
   auto bad_chart = rosenbrock_problem();
   bad_chart.coordinates = [](const VectorXd&) -> VectorXd { return VectorXd::Zero(3); };
-  EXPECT_THROW(liekit::optim::solve(bad_chart, x0), std::invalid_argument);
+  rejects(bad_chart, Options(), "coordinates(x0) has size 3");
   Options bad_options;
   bad_options.ftol = -1;
-  EXPECT_THROW(liekit::optim::solve(rosenbrock_problem(), x0, bad_options), std::invalid_argument);
+  rejects(rosenbrock_problem(), bad_options, "ftol = -1");
 }
 
 // r = (sqrt(x0) - 0.1, x1 - x0) from x0 = (4, 4): the first Gauss-Newton step lands at x0 < 0,

@@ -15,8 +15,11 @@
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
+#include "test_throws.hpp"
 
 namespace test_lm_sparse {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::R1d;
 using liekit::SE2d;
@@ -328,23 +331,29 @@ TEST(LmSparse, IterationCapAndOptionChecks) {
   EXPECT_LT(s.final_cost, s.initial_cost);
 
   optim::SparseOptions bad;
+  const auto rejects = [&](const char* what) {
+    return ThrowsNaming<std::invalid_argument>([&] { optim::solve_sparse(pg.problem, bad); },
+                                               {"optim::lm_sparse", what});
+  };
   bad.min_radius = 0;
-  EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+  EXPECT_TRUE(rejects("min_radius = 0"));
   bad = optim::SparseOptions();
   bad.ftol = -1;
-  EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+  EXPECT_TRUE(rejects("ftol = -1"));
   bad = optim::SparseOptions();
   bad.linear_solver = Solver::EigenLDLT;
   bad.ordering = Ordering::Metis;
-  EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+  EXPECT_TRUE(rejects("orders by AMD only"));
   if (!optim::has_cholmod()) {
     bad = optim::SparseOptions();
     bad.linear_solver = Solver::Cholmod;
-    EXPECT_THROW(optim::solve_sparse(pg.problem, bad), std::invalid_argument);
+    EXPECT_TRUE(rejects("no CHOLMOD backend"));
     EXPECT_EQ(optim::SparseOptions().linear_solver, Solver::Auto);
   }
   optim::Problem empty;
-  EXPECT_THROW(optim::solve_sparse(empty), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { optim::solve_sparse(empty); },
+      {"optim::lm_sparse", "no residuals or no free variables"}));
 }
 
 }  // namespace test_lm_sparse

@@ -16,8 +16,11 @@
 #include "liekit/optim/loss.hpp"
 #include "liekit/optim/problem.hpp"
 #include "liekit/optim/residuals.hpp"
+#include "test_throws.hpp"
 
 namespace test_loss {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::SE2d;
 using liekit::optim::CauchyLoss;
@@ -62,8 +65,10 @@ TEST(Loss, DerivativesMatchNumericalOnesAndRhoIsSNearZero) {
   EXPECT_DOUBLE_EQ(rho[0], 2 * 1.3 * 2.0 - 1.69);
   cauchy.evaluate(4.0, rho);
   EXPECT_DOUBLE_EQ(rho[0], 0.49 * std::log(1 + 4.0 / 0.49));
-  EXPECT_THROW(HuberLoss(0.0), std::invalid_argument);
-  EXPECT_THROW(CauchyLoss(-1.0), std::invalid_argument);
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>([] { HuberLoss(0.0); }, {"HuberLoss", "delta", "got 0"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([] { CauchyLoss(-1.0); },
+                                                  {"CauchyLoss", "c must", "got -1"}));
 }
 
 // The evaluator's robust block: |r~|^2 = rho(|r|^2) exactly, J~ = d r~ / d delta.

@@ -18,8 +18,11 @@
 #include "liekit/optim/problem.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
+#include "test_throws.hpp"
 
 namespace test_marginalization {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -445,15 +448,20 @@ TEST(Marginalization, BadInputIsRejected) {
   auto va = p.add_variable(a);
   auto vb = p.add_variable(b);
   liekit::optim::add_relative_pose(p, va, vb, SE2d::Identity());
-  EXPECT_THROW(marginalize(p, {}), std::invalid_argument);
-  EXPECT_THROW(marginalize(p, {5}), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { marginalize(p, {}); },
+                                                  {"optim::marginalize", "no variable"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { marginalize(p, {5}); }, {"optim::marginalize", "variable 5 is not in the problem"}));
   p.set_constant(va);
-  EXPECT_THROW(marginalize(p, {va.index}), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { marginalize(p, {va.index}); },
+      {"optim::marginalize", "variable " + std::to_string(va.index) + " is constant"}));
   // The blanket of b is {} once a is constant: nothing to keep, no prior.
   const auto m = marginalize(p, {vb.index});
   EXPECT_TRUE(m.blanket.empty());
   EXPECT_EQ(m.prior, nullptr);
-  EXPECT_THROW(marginalize_local<SE2d>(p, {vb.index}), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { marginalize_local<SE2d>(p, {vb.index}); },
+                                                  {"optim::marginalize_local", "blanket"}));
 }
 
 }  // namespace test_marginalization

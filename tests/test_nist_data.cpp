@@ -24,8 +24,11 @@
 #include <vector>
 
 #include "nist/nist.hpp"
+#include "test_throws.hpp"
 
 namespace test_nist_data {
+
+using liekit_test::ThrowsNaming;
 
 namespace fs = std::filesystem;
 namespace nist = liekit::nist;
@@ -331,9 +334,12 @@ TEST(NistReader, ReadsNistLayout) {
     EXPECT_DOUBLE_EQ(r[i], p.y[i] - b1 * (1.0 - std::exp(-b2 * p.x[i])));
   }
   EXPECT_DOUBLE_EQ(nist::rss(p, model, p.certified_params), r.squaredNorm());
-  EXPECT_THROW(nist::rss(p, model, Eigen::Vector3d::Ones()), std::invalid_argument);
-  EXPECT_THROW(nist::rss(p, *nist::find_model("Chwirut1"), Eigen::Vector3d::Ones()),
-               std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { nist::rss(p, model, Eigen::Vector3d::Ones()); },
+      {"nist::residuals", "has 2 parameters", "b has 3 entries"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { nist::rss(p, *nist::find_model("Chwirut1"), Eigen::Vector3d::Ones()); },
+      {"nist::residuals", "model Chwirut1 has 3 parameters"}));
 }
 
 TEST(NistReader, ErrorsNameFileAndLine) {

@@ -29,6 +29,8 @@
 
 namespace test_ode {
 
+using liekit_test::ThrowsNaming;
+
 using namespace liekit;
 using liekit_test::GroupNear;
 using liekit_test::MatrixNear;
@@ -473,7 +475,9 @@ TEST(OdeApi, IntegrateObservesEveryStepAndAcceptsMaps) {
   EXPECT_TRUE(liekit_test::SameCoeffs(ode::integrate<ode::CF4>(p.rhs(), 0.0, view, 1.0, 10), x));
   EXPECT_TRUE(liekit_test::SameCoeffs(ode::step<ode::RKMK4>(p.rhs(), 0.0, view, 0.1),
                                       ode::step<ode::RKMK4>(p.rhs(), 0.0, p.x0, 0.1)));
-  EXPECT_THROW(ode::integrate<ode::Euler>(p.rhs(), 0.0, p.x0, 1.0, 0), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { ode::integrate<ode::Euler>(p.rhs(), 0.0, p.x0, 1.0, 0); },
+      {"ode::integrate", "n_steps must be >= 1, got 0"}));
 }
 
 // The same generic right-hand side on SO3f: RKMK4 with 50 steps on (b).  The truncation error

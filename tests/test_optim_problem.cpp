@@ -11,8 +11,11 @@
 #include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/problem.hpp"
 #include "liekit/optim/residuals.hpp"
+#include "test_throws.hpp"
 
 namespace test_optim_problem {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::Bundle;
 using liekit::R3d;
@@ -204,15 +207,21 @@ TEST(OptimProblem, FactoriesValidate) {
   Problem problem;
   auto va = problem.add_variable(a);
   EXPECT_EQ(problem.add_variable(a).index, va.index);  // same storage, same variable
-  EXPECT_THROW(problem.add_variable<SO3d>(a.data()), std::invalid_argument);  // another type
-  EXPECT_THROW(problem.add_variable<SO3d>(nullptr), std::invalid_argument);
+  const auto rejects = [](auto add, const std::string& what) {
+    return ThrowsNaming<std::invalid_argument>(add, {"optim::Problem", what});
+  };
+  EXPECT_TRUE(rejects([&] { problem.add_variable<SO3d>(a.data()); },  // another type
+                      "another group type"));
+  EXPECT_TRUE(rejects([&] { problem.add_variable<SO3d>(nullptr); }, "null variable storage"));
   // the same variable twice in one block
-  EXPECT_THROW(add_autodiff_residual<6>(problem, Between<SE3d>{SE3d()}, va, va),
-               std::invalid_argument);
+  EXPECT_TRUE(rejects([&] { add_autodiff_residual<6>(problem, Between<SE3d>{SE3d()}, va, va); },
+                      "variable " + std::to_string(va.index) + " appears twice"));
   // an index that is not a variable of this problem
-  EXPECT_THROW(
-      add_autodiff_residual<6>(problem, Between<SE3d>{SE3d()}, va, liekit::optim::Var<SE3d>{7}),
-      std::invalid_argument);
+  EXPECT_TRUE(rejects(
+      [&] {
+        add_autodiff_residual<6>(problem, Between<SE3d>{SE3d()}, va, liekit::optim::Var<SE3d>{7});
+      },
+      "variable 7 is not in this problem"));
   auto vc = problem.add_variable(c);
   // a type-erased block whose variable sizes do not match
   struct Wrong final : liekit::optim::ResidualFunction {
@@ -222,9 +231,13 @@ TEST(OptimProblem, FactoriesValidate) {
       return true;
     }
   };
-  EXPECT_THROW(problem.add_residual(std::make_unique<Wrong>(), {vc.index}), std::invalid_argument);
-  EXPECT_THROW(problem.add_residual(std::make_unique<Wrong>(), {va.index, vc.index}),
-               std::invalid_argument);
+  EXPECT_TRUE(rejects([&] { problem.add_residual(std::make_unique<Wrong>(), {vc.index}); },
+                      "variable " + std::to_string(vc.index) + " has tangent size 3"));
+  EXPECT_TRUE(rejects(
+      [&] {
+        problem.add_residual(std::make_unique<Wrong>(), {va.index, vc.index});
+      },
+      "given 2"));
   EXPECT_NO_THROW(problem.add_residual(std::make_unique<Wrong>(), {va.index}));
   EXPECT_EQ(problem.num_residual_blocks(), 1);
 }

@@ -14,8 +14,11 @@
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/factors.hpp"
+#include "test_throws.hpp"
 
 namespace test_posegraph_factors {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::R3d;
 using liekit::SE3d;
@@ -169,15 +172,22 @@ TEST(StereoLandmark, BehindTheCameraFails) {
 TEST(StereoLandmark, BadCameraThrows) {
   pg::StereoCamera c = camera();
   c.baseline = -0.1;
-  EXPECT_THROW(pg::StereoLandmark(c, Eigen::Vector3d::Zero()), std::invalid_argument);
-  EXPECT_THROW(pg::triangulate(c, SE3d::Identity(), Eigen::Vector3d(1, 0, 0)),
-               std::invalid_argument);
+  // the message names the camera and gives the values
+  const auto rejects = [&](const char* what) {
+    EXPECT_TRUE(
+        ThrowsNaming<std::invalid_argument>([&] { pg::StereoLandmark(c, Eigen::Vector3d::Zero()); },
+                                            {"posegraph::StereoCamera", what}));
+  };
+  rejects("baseline = -0.1");
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::triangulate(c, SE3d::Identity(), Eigen::Vector3d(1, 0, 0)); },
+      {"posegraph::StereoCamera", "baseline = -0.1"}));
   c = camera();
   c.fx = 0;
-  EXPECT_THROW(pg::StereoLandmark(c, Eigen::Vector3d::Zero()), std::invalid_argument);
+  rejects("fx = 0");
   c = camera();
   c.cy = std::nan("");
-  EXPECT_THROW(pg::StereoLandmark(c, Eigen::Vector3d::Zero()), std::invalid_argument);
+  rejects("cy = nan");
 }
 
 // A small bundle adjustment: 4 stereo poses along a line looking at 50 landmarks, measurements

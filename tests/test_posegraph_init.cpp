@@ -25,6 +25,8 @@
 
 namespace test_posegraph_init {
 
+using liekit_test::ThrowsNaming;
+
 using liekit::SE2d;
 using liekit::SE3d;
 namespace optim = liekit::optim;
@@ -199,12 +201,14 @@ TEST(SesyncWeights, FullSE3) {
 TEST(SesyncWeights, RejectsBlocksThatAreNotPositiveDefinite) {
   Eigen::Matrix<double, 6, 6> omega = Eigen::Matrix<double, 6, 6>::Identity();
   omega(2, 2) = 0.0;  // singular translation block: trace of its inverse is undefined
-  EXPECT_THROW(pg::sesync_weights(make_edge<SE3d>(0, 1, SE3d::Identity(), omega)),
-               std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::sesync_weights(make_edge<SE3d>(0, 1, SE3d::Identity(), omega)); },
+      {"posegraph::sesync_weights", "translation block", "not positive definite"}));
   Eigen::Matrix3d omega2 = Eigen::Matrix3d::Identity();
   omega2(2, 2) = -1.0;
-  EXPECT_THROW(pg::sesync_weights(make_edge<SE2d>(0, 1, SE2d::Identity(), omega2)),
-               std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::sesync_weights(make_edge<SE2d>(0, 1, SE2d::Identity(), omega2)); },
+      {"posegraph::sesync_weights", "rotation information", "not positive"}));
 }
 
 // ---- SE-Sync cost --------------------------------------------------------------------------
@@ -236,7 +240,9 @@ TYPED_TEST(PoseGraphInit, SesyncCostMatchesPlainEigen) {
   EXPECT_GT(ref, 1.0);  // random poses: far from a minimum, no cancellation to hide in
   EXPECT_NEAR(f, ref, 1e-12 * ref);
 
-  EXPECT_THROW(pg::sesync_cost(graph, std::vector<G>(3)), std::invalid_argument);
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>([&] { pg::sesync_cost(graph, std::vector<G>(3)); },
+                                          {"posegraph::sesync_cost", "given 3 poses"}));
 }
 
 // ---- SesyncRelative ------------------------------------------------------------------------
@@ -297,7 +303,9 @@ TYPED_TEST(PoseGraphInit, SesyncResidualsCostEqualsSesyncCost) {
   EXPECT_NEAR(0.5 * r.squaredNorm(), f, 1e-12 * f);
 
   std::vector<optim::Var<G>> short_vars(v.begin(), v.end() - 1);
-  EXPECT_THROW(pg::add_sesync_residuals(problem, graph, short_vars), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { pg::add_sesync_residuals(problem, graph, short_vars); },
+      {"posegraph::add_sesync_residuals", "variables for a graph of"}));
 }
 
 // LM on the SE-Sync residuals from the chordal start: the analytic Jacobians drive the
@@ -464,24 +472,30 @@ TEST(ChordalInitial, DisconnectedGraphThrows) {
   // an isolated pose with no edge at all
   pg::Graph<SE3d> graph3 = random_graph<SE3d>(rng, 5, 2, 0.0);
   graph3.initial.push_back(SE3d::Identity());
-  EXPECT_THROW(pg::chordal_initial(graph3), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { pg::chordal_initial(graph3); },
+                                                  {"posegraph::chordal_initial", "disconnected"}));
 }
 
 TEST(ChordalInitial, BadIndicesThrow) {
   std::mt19937_64 rng = liekit_test::make_rng(17);
   const pg::Graph<SE2d> good = random_graph<SE2d>(rng, 6, 2, 0.0);
-  EXPECT_THROW(pg::chordal_initial(good, 6), std::invalid_argument);
-  EXPECT_THROW(pg::chordal_initial(good, -1), std::invalid_argument);
+  // the message names chordal_initial and the bad index
+  const auto rejects = [](const pg::Graph<SE2d>& graph, int anchor, const char* what) {
+    EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { pg::chordal_initial(graph, anchor); },
+                                                    {"posegraph::chordal_initial", what}));
+  };
+  rejects(good, 6, "anchor 6 is not a pose");
+  rejects(good, -1, "anchor -1 is not a pose");
   pg::Graph<SE2d> bad = good;
   bad.edges.back().j = 6;
-  EXPECT_THROW(pg::chordal_initial(bad), std::invalid_argument);
+  rejects(bad, 0, ", 6) names a pose outside");
   bad = good;
   bad.edges.front().i = -2;
-  EXPECT_THROW(pg::chordal_initial(bad), std::invalid_argument);
+  rejects(bad, 0, "edge (-2, ");
   bad = good;
   bad.fixed = {9};
-  EXPECT_THROW(pg::chordal_initial(bad), std::invalid_argument);
-  EXPECT_THROW(pg::chordal_initial(pg::Graph<SE2d>()), std::invalid_argument);
+  rejects(bad, 0, "anchor 9");
+  rejects(pg::Graph<SE2d>(), 0, "no poses");
   // a single pose is its own estimate
   pg::Graph<SE2d> one;
   one.initial = {SE2d::Random(rng)};

@@ -19,8 +19,11 @@
 #include "liekit/posegraph/report.hpp"
 #include "liekit/posegraph/sesync.hpp"
 #include "liekit/posegraph/synthetic.hpp"
+#include "test_throws.hpp"
 
 namespace test_posegraph_solve {
+
+using liekit_test::ThrowsNaming;
 
 namespace pg = liekit::posegraph;
 namespace optim = liekit::optim;
@@ -44,7 +47,9 @@ TEST(PosegraphReport, Chi2AgainstClosedForms) {
     EXPECT_NEAR(pg::chi2_quantile(p, 2), -2 * std::log(1 - p), 1e-10) << p;
   }
   EXPECT_EQ(pg::chi2_cdf(0.0, 3), 0.0);
-  EXPECT_THROW(pg::chi2_quantile(1.0, 3), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [] { pg::chi2_quantile(1.0, 3); },
+      {"posegraph::chi2_quantile", "p must be in (0, 1), got 1"}));
 }
 
 template <class G>

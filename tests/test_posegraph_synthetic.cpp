@@ -18,8 +18,11 @@
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
+#include "test_throws.hpp"
 
 namespace test_posegraph_synthetic {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -379,53 +382,56 @@ TEST(Grid, Planar2dMatches3d) {
 }
 
 TEST(Generators, BadOptionsThrow) {
-  const auto throws = [](auto mutate, bool se3 = true) {
+  // the message names make_graph, the option that was wrong and (where it has one) its value
+  const auto throws = [](const char* option, const char* value, auto mutate, bool se3 = true) {
     GeneratorOptions o;
     o.num_poses = 300;
     mutate(o);
+    const std::initializer_list<std::string_view> parts = {"posegraph::make_graph", option, value};
     if (se3) {
-      EXPECT_THROW(pg::make_graph<SE3d>(o), std::invalid_argument);
+      EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { pg::make_graph<SE3d>(o); }, parts));
     } else {
-      EXPECT_THROW(pg::make_graph<SE2d>(o), std::invalid_argument);
+      EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { pg::make_graph<SE2d>(o); }, parts));
     }
   };
-  throws([](GeneratorOptions& o) { o.num_poses = 1; });
-  throws([](GeneratorOptions& o) { o.odometry_translation_sigma = 0; });
-  throws([](GeneratorOptions& o) { o.odometry_rotation_sigma = -1; });
-  throws([](GeneratorOptions& o) { o.loop_translation_sigma = std::nan(""); });
-  throws([](GeneratorOptions& o) { o.loop_rotation_sigma = INFINITY; });
-  throws([](GeneratorOptions& o) { o.outlier_fraction = 1.5; });
-  throws([](GeneratorOptions& o) { o.loop_closure_probability = -0.1; });
-  throws([](GeneratorOptions& o) { o.turn_probability = 2; });
-  throws([](GeneratorOptions& o) { o.cells = 1; });
-  throws([](GeneratorOptions& o) { o.cell_size = 0; });
-  throws([](GeneratorOptions& o) { o.shape = static_cast<Shape>(7); });
-  throws([](GeneratorOptions& o) { o.shape = Shape::Sphere; }, false);  // SE3 only
-  throws([](GeneratorOptions& o) { o.shape = Shape::Torus; }, false);
-  throws([](GeneratorOptions& o) {
+  throws("num_poses", "got 1", [](GeneratorOptions& o) { o.num_poses = 1; });
+  throws("odometry_translation_sigma = 0", "",
+         [](GeneratorOptions& o) { o.odometry_translation_sigma = 0; });
+  throws("odometry_rotation_sigma = -1", "",
+         [](GeneratorOptions& o) { o.odometry_rotation_sigma = -1; });
+  throws("loop_translation_sigma = nan", "",
+         [](GeneratorOptions& o) { o.loop_translation_sigma = std::nan(""); });
+  throws("loop_rotation_sigma = inf", "",
+         [](GeneratorOptions& o) { o.loop_rotation_sigma = INFINITY; });
+  throws("outlier_fraction", "got 1.5", [](GeneratorOptions& o) { o.outlier_fraction = 1.5; });
+  throws("loop_closure_probability", "got -0.1",
+         [](GeneratorOptions& o) { o.loop_closure_probability = -0.1; });
+  throws("turn_probability", "got 2", [](GeneratorOptions& o) { o.turn_probability = 2; });
+  throws("cells", "got 1", [](GeneratorOptions& o) { o.cells = 1; });
+  throws("cell_size", "got 0", [](GeneratorOptions& o) { o.cell_size = 0; });
+  throws("unknown shape 7", "", [](GeneratorOptions& o) { o.shape = static_cast<Shape>(7); });
+  throws(
+      "SE3 only", "", [](GeneratorOptions& o) { o.shape = Shape::Sphere; }, false);
+  throws(
+      "SE3 only", "", [](GeneratorOptions& o) { o.shape = Shape::Torus; }, false);
+  throws("poses_per_ring", "got 2", [](GeneratorOptions& o) {
     o.shape = Shape::Sphere;
     o.poses_per_ring = 2;
   });
-  throws([](GeneratorOptions& o) {
+  throws("must exceed poses_per_ring", "", [](GeneratorOptions& o) {
     o.shape = Shape::Sphere;
     o.poses_per_ring = o.num_poses;  // one ring
   });
-  throws([](GeneratorOptions& o) {
+  throws("radius", "got 0", [](GeneratorOptions& o) {
     o.shape = Shape::Sphere;
     o.radius = 0;
   });
-  throws([](GeneratorOptions& o) {
+  throws("tube_radius", "", [](GeneratorOptions& o) {
     o.shape = Shape::Torus;
     o.tube_radius = o.radius;
   });
-  try {
-    GeneratorOptions o;
-    o.outlier_fraction = -1;
-    pg::make_graph<SE2d>(o);
-    ADD_FAILURE() << "no exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("outlier_fraction"), std::string::npos) << e.what();
-  }
+  throws(
+      "outlier_fraction", "got -1", [](GeneratorOptions& o) { o.outlier_fraction = -1; }, false);
 }
 
 // Every shape at the size of sphere2500, with outliers.  How fast: benchmarks/

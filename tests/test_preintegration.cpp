@@ -20,6 +20,8 @@
 
 namespace test_preintegration {
 
+using liekit_test::ThrowsNaming;
+
 namespace est = liekit::estimation;
 namespace optim = liekit::optim;
 using Eigen::Matrix3d;
@@ -439,36 +441,48 @@ TEST(ImuFactor, JacobiansMatchNumerical) {
 // Bad input is reported, never turned into a silently wrong factor.
 TEST(ImuFactor, RejectsInvalidPreintegrations) {
   const ImuNoiseDensities noise = typical_noise();
+  const auto factor_rejects = [](const PreintegratedImu& pim, const char* what) {
+    return ThrowsNaming<std::invalid_argument>([&] { ImuFactor{pim}; },
+                                               {"estimation::ImuFactor", what});
+  };
   PreintegratedImu empty(noise);
-  EXPECT_THROW(ImuFactor{empty}, std::invalid_argument);
+  EXPECT_TRUE(factor_rejects(empty, "no sample"));
   PreintegratedImu one(noise);
   one.integrate(Vector3d(0.1, 0, 0), Vector3d(0, 0, 9.81), 0.01);
-  EXPECT_THROW(ImuFactor{one}, std::invalid_argument);  // dv and dp exactly correlated
+  // dv and dp exactly correlated
+  EXPECT_TRUE(factor_rejects(one, "covariance is not positive definite"));
   PreintegratedImu quiet(ImuNoiseDensities{});
   for (int k = 0; k < 10; ++k) quiet.integrate(Vector3d(0.1, 0, 0), Vector3d(0, 0, 9.81), 0.01);
-  EXPECT_THROW(ImuFactor{quiet}, std::invalid_argument);  // zero noise: singular
+  // zero noise: singular
+  EXPECT_TRUE(factor_rejects(quiet, "covariance is not positive definite"));
   for (const double dt : {0.0, -0.01, std::nan("")}) {
     PreintegratedImu bad(noise);
     for (int k = 0; k < 10; ++k) bad.integrate(Vector3d(0.1, 0, 0), Vector3d(0, 0, 9.81), 0.01);
     bad.integrate(Vector3d(0.1, 0, 0), Vector3d(0, 0, 9.81), dt);
     EXPECT_FALSE(bad.finite()) << dt;
     EXPECT_TRUE(std::isnan(bad.delta_t())) << dt;
-    EXPECT_THROW(ImuFactor{bad}, std::invalid_argument) << dt;
+    EXPECT_TRUE(factor_rejects(bad, "preintegration is not finite")) << dt;
   }
   PreintegratedImu nan_sample(noise);
   for (int k = 0; k < 10; ++k) {
     nan_sample.integrate(Vector3d(0.1, 0, 0), Vector3d(0, std::nan(""), 9.81), 0.01);
   }
   EXPECT_FALSE(nan_sample.finite());
-  EXPECT_THROW(ImuFactor{nan_sample}, std::invalid_argument);
+  EXPECT_TRUE(factor_rejects(nan_sample, "preintegration is not finite"));
 
   ImuNoiseDensities negative = noise;
   negative.accel_noise_density = -1;
-  EXPECT_THROW(PreintegratedImu{negative}, std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { PreintegratedImu{negative}; },
+      {"estimation::ImuNoiseDensities", "accel_noise_density = -1"}));
   ImuNoiseDensities no_walk = noise;
   no_walk.gyro_random_walk = 0;
-  EXPECT_THROW(est::ImuBiasRandomWalk(no_walk, 1.0), std::invalid_argument);
-  EXPECT_THROW(est::ImuBiasRandomWalk(noise, 0.0), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { est::ImuBiasRandomWalk(no_walk, 1.0); },
+      {"estimation::ImuBiasRandomWalk", "gyro_random_walk = 0"}));
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>([&] { est::ImuBiasRandomWalk(noise, 0.0); },
+                                          {"estimation::ImuBiasRandomWalk", "interval", "got 0"}));
 }
 
 // ---- a small estimation problem --------------------------------------------------------------

@@ -11,8 +11,11 @@
 
 #include "liekit/liekit.hpp"
 #include "liekit/spline.hpp"
+#include "test_throws.hpp"
 
 namespace test_spline_fit {
+
+using liekit_test::ThrowsNaming;
 
 using liekit::SE2d;
 using liekit::SE3d;
@@ -208,26 +211,38 @@ TEST(SplineFit, InformationThatIsNotPositiveDefiniteIsRefused) {
   }
   samples[4].information = SO3d::Jacobian::Identity();
   (*samples[4].information)(0, 1) = 0.5;  // not symmetric
-  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
+  const auto refuses_sample_4 = [&] {
+    EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+        [&] { liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6); },
+        {"spline::fit_bspline", "sample 4"}));
+  };
+  refuses_sample_4();
   samples[4].information = SO3d::Jacobian::Identity() * std::nan("");
-  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
+  refuses_sample_4();
 }
 
 TEST(SplineFit, BadInputIsRefused) {
   std::mt19937_64 urbg(5);
   const liekit::spline::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(6, 0.3, urbg));
   auto samples = sample(truth, 10, 0.0, urbg);
-  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 3),
-               std::invalid_argument);  // n <= K
-  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, -1.0, 6), std::invalid_argument);  // dt
-  EXPECT_THROW(
-      liekit::spline::fit_bspline<3>(std::vector<liekit::spline::Sample<SO3d>>{}, 0.0, 1.0, 6),
-      std::invalid_argument);
   liekit::spline::FitOptions o;
+  const auto refuses = [&](double dt, int n, const char* what) {
+    EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+        [&] { liekit::spline::fit_bspline<3>(samples, 0.0, dt, n, o); },
+        {"spline::fit_bspline", what}));
+  };
+  refuses(1.0, 3, "got 3 control points");
+  refuses(-1.0, 6, "dt = -1");
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [] {
+        liekit::spline::fit_bspline<3>(std::vector<liekit::spline::Sample<SO3d>>{}, 0.0, 1.0, 6);
+      },
+      {"spline::fit_bspline", "no samples"}));
   o.value_sigma = 0;
-  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6, o), std::invalid_argument);
+  refuses(1.0, 6, "value_sigma = 0");
+  o = {};
   samples.push_back({3.5, SO3d()});  // beyond t_max = 3
-  EXPECT_THROW(liekit::spline::fit_bspline<3>(samples, 0.0, 1.0, 6), std::invalid_argument);
+  refuses(1.0, 6, "sample 10 at t = 3.5");
 }
 
 }  // namespace test_spline_fit

@@ -82,9 +82,11 @@ struct ImuNoiseDensities {
   void validate() const {
     const Eigen::Vector4d s(gyro_noise_density, accel_noise_density, gyro_random_walk,
                             accel_random_walk);
-    liekit::detail::require(s.allFinite() && (s.array() >= 0.0).all(),
-                            "estimation::ImuNoiseDensities",
-                            "noise densities must be finite and >= 0");
+    liekit::detail::require(
+        s.allFinite() && (s.array() >= 0.0).all(), "estimation::ImuNoiseDensities",
+        "noise densities must be finite and >= 0, got gyro_noise_density = ", gyro_noise_density,
+        ", accel_noise_density = ", accel_noise_density, ", gyro_random_walk = ", gyro_random_walk,
+        ", accel_random_walk = ", accel_random_walk);
   }
 };
 
@@ -347,8 +349,11 @@ class ImuBiasRandomWalk {
     noise.validate();
     liekit::detail::require(std::isfinite(T) && T > 0.0, "estimation::ImuBiasRandomWalk",
                             "the interval must be finite and > 0, got ", T);
-    liekit::detail::require(noise.gyro_random_walk > 0.0 && noise.accel_random_walk > 0.0,
-                            "estimation::ImuBiasRandomWalk", "random-walk densities must be > 0");
+    liekit::detail::require(
+        noise.gyro_random_walk > 0.0 && noise.accel_random_walk > 0.0,
+        "estimation::ImuBiasRandomWalk",
+        "random-walk densities must be > 0, got gyro_random_walk = ", noise.gyro_random_walk,
+        ", accel_random_walk = ", noise.accel_random_walk);
     weights_ << Eigen::Vector3d::Constant(1.0 / (noise.gyro_random_walk * std::sqrt(T))),
         Eigen::Vector3d::Constant(1.0 / (noise.accel_random_walk * std::sqrt(T)));
   }

@@ -103,7 +103,8 @@ void validate(const DenseProblem<State>& problem, const std::type_identity_t<Sta
   require(static_cast<bool>(problem.evaluate), "optim::lm_dense", "evaluate is not set");
   require(static_cast<bool>(problem.plus), "optim::lm_dense", "plus is not set");
   require(options.ftol >= 0 && options.xtol >= 0 && options.gtol >= 0, "optim::lm_dense",
-          "ftol, xtol and gtol must be >= 0");
+          "ftol, xtol and gtol must be >= 0, got ftol = ", options.ftol, ", xtol = ", options.xtol,
+          ", gtol = ", options.gtol);
   require(options.initial_factor > 0 && std::isfinite(options.initial_factor), "optim::lm_dense",
           "initial_factor must be positive and finite");
   require(options.max_iterations >= 0, "optim::lm_dense", "max_iterations must be >= 0");

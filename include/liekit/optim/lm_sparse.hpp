@@ -47,11 +47,14 @@ namespace liekit::optim {
 inline void validate(const SparseOptions& o) {
   using liekit::detail::require;
   require(o.ftol >= 0 && o.gtol >= 0 && o.xtol >= 0, "optim::lm_sparse",
-          "ftol, gtol and xtol must be >= 0");
+          "ftol, gtol and xtol must be >= 0, got ftol = ", o.ftol, ", gtol = ", o.gtol,
+          ", xtol = ", o.xtol);
   require(o.max_iterations >= 0, "optim::lm_sparse", "max_iterations must be >= 0");
   require(o.min_radius > 0 && o.min_radius <= o.initial_radius &&
               o.initial_radius <= o.max_radius && std::isfinite(o.max_radius),
-          "optim::lm_sparse", "need 0 < min_radius <= initial_radius <= max_radius < inf");
+          "optim::lm_sparse",
+          "need 0 < min_radius <= initial_radius <= max_radius < inf, got min_radius = ",
+          o.min_radius, ", initial_radius = ", o.initial_radius, ", max_radius = ", o.max_radius);
   require(o.min_diagonal > 0 && o.min_diagonal <= o.max_diagonal, "optim::lm_sparse",
           "need 0 < min_diagonal <= max_diagonal");
   require(o.min_relative_decrease >= 0 && o.min_relative_decrease < 1, "optim::lm_sparse",

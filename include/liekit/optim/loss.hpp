@@ -31,7 +31,8 @@ class Loss {
 class HuberLoss final : public Loss {
  public:
   explicit HuberLoss(double delta) : delta_(delta) {
-    liekit::detail::require(delta > 0 && std::isfinite(delta), "HuberLoss", "delta must be > 0");
+    liekit::detail::require(delta > 0 && std::isfinite(delta), "HuberLoss",
+                            "delta must be finite and > 0, got ", delta);
   }
   void evaluate(double s, double rho[3]) const override {
     const double d2 = delta_ * delta_;
@@ -55,7 +56,8 @@ class HuberLoss final : public Loss {
 class CauchyLoss final : public Loss {
  public:
   explicit CauchyLoss(double c) : c2_(c * c) {
-    liekit::detail::require(c > 0 && std::isfinite(c), "CauchyLoss", "c must be > 0");
+    liekit::detail::require(c > 0 && std::isfinite(c), "CauchyLoss",
+                            "c must be finite and > 0, got ", c);
   }
   void evaluate(double s, double rho[3]) const override {
     const double u = s / c2_;

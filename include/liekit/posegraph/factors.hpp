@@ -48,8 +48,11 @@ struct StereoCamera {
     const bool ok = fx > 0 && fy > 0 && baseline > 0 && min_depth >= 0 &&
                     Eigen::Vector4d(fx, fy, baseline, min_depth).allFinite() &&
                     Eigen::Vector2d(cx, cy).allFinite();
-    liekit::detail::require(ok, "posegraph::StereoCamera",
-                            "need finite fx, fy, baseline > 0 and min_depth >= 0");
+    liekit::detail::require(
+        ok, "posegraph::StereoCamera",
+        "need finite values with fx, fy, baseline > 0 and min_depth >= 0, got fx = ", fx,
+        ", fy = ", fy, ", cx = ", cx, ", cy = ", cy, ", baseline = ", baseline,
+        ", min_depth = ", min_depth);
   }
 };
 

@@ -389,8 +389,11 @@ struct G2oRecords {
 inline void check_read_options(const G2oReadOptions& options) {
   if (!(options.quaternion_tolerance >= 0) || !std::isfinite(options.quaternion_tolerance) ||
       !(options.eigenvalue_floor > 0) || !(options.eigenvalue_floor <= 1)) {
-    throw std::invalid_argument(
-        "read_g2o: need a finite quaternion_tolerance >= 0 and eigenvalue_floor in (0, 1]");
+    std::ostringstream what;
+    what << "read_g2o: need a finite quaternion_tolerance >= 0 and eigenvalue_floor in (0, 1], "
+         << "got quaternion_tolerance = " << options.quaternion_tolerance
+         << ", eigenvalue_floor = " << options.eigenvalue_floor;
+    throw std::invalid_argument(what.str());
   }
 }
 
@@ -747,8 +750,12 @@ void check_writable(const Graph<G>& graph, const std::vector<G>& poses) {
   for (const G& x : poses) {
     if (!x.coeffs().allFinite()) fail("a pose is not finite");
   }
-  for (const Edge<G>& e : graph.edges) {
-    if (e.i < 0 || e.j < 0 || e.i >= n || e.j >= n) fail("an edge joins poses out of range");
+  for (std::size_t k = 0; k < graph.edges.size(); ++k) {
+    const Edge<G>& e = graph.edges[k];
+    if (e.i < 0 || e.j < 0 || e.i >= n || e.j >= n) {
+      fail("edge " + std::to_string(k) + " joins poses " + std::to_string(e.i) + " and " +
+           std::to_string(e.j) + ", outside 0.." + std::to_string(n - 1));
+    }
     if (!e.measurement.coeffs().allFinite() || !e.information.allFinite()) {
       fail("an edge measurement or information matrix is not finite");
     }

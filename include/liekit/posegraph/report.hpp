@@ -52,7 +52,8 @@ inline double chi2_cdf(double x, int k) {
 
 // The p-quantile of chi^2 with k degrees of freedom, by bisection on chi2_cdf (to 1e-12 relative).
 inline double chi2_quantile(double p, int k) {
-  liekit::detail::require(p > 0 && p < 1, "posegraph::chi2_quantile", "p must be in (0, 1)");
+  liekit::detail::require(p > 0 && p < 1, "posegraph::chi2_quantile", "p must be in (0, 1), got ",
+                          p);
   double lo = 0, hi = k + 10.0;
   while (chi2_cdf(hi, k) < p) hi *= 2;
   for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {

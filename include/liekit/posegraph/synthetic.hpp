@@ -388,7 +388,11 @@ void validate(const GeneratorOptions& o) {
   require(o.num_poses >= 2, where, "num_poses must be >= 2, got ", o.num_poses);
   require(is_positive(o.odometry_translation_sigma) && is_positive(o.odometry_rotation_sigma) &&
               is_positive(o.loop_translation_sigma) && is_positive(o.loop_rotation_sigma),
-          where, "the odometry and loop-closure sigmas must be finite and > 0");
+          where, "the odometry and loop-closure sigmas must be finite and > 0, got ",
+          "odometry_translation_sigma = ", o.odometry_translation_sigma,
+          ", odometry_rotation_sigma = ", o.odometry_rotation_sigma,
+          ", loop_translation_sigma = ", o.loop_translation_sigma,
+          ", loop_rotation_sigma = ", o.loop_rotation_sigma);
   require(is_probability(o.loop_closure_probability), where,
           "loop_closure_probability must be in [0, 1], got ", o.loop_closure_probability);
   require(is_probability(o.outlier_fraction), where, "outlier_fraction must be in [0, 1], got ",

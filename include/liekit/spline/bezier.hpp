@@ -412,8 +412,10 @@ class BezierSpline {
   }
 
   static void check_data(const std::vector<double>& times, const std::vector<G>& points) {
-    check(points.size() >= 2, "needs at least 2 points");
-    check(times.size() == points.size(), "needs one time per point");
+    check(points.size() >= 2, "needs at least 2 points, got " + std::to_string(points.size()));
+    check(times.size() == points.size(), "needs one time per point, got " +
+                                             std::to_string(times.size()) + " times for " +
+                                             std::to_string(points.size()) + " points");
     check_times(times);
     for (std::size_t i = 0; i < points.size(); ++i)
       check(points[i].coeffs().allFinite(), "point " + std::to_string(i) + " is not finite");

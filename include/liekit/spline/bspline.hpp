@@ -170,7 +170,8 @@ class BSpline {
 
   // Uniform knots tau_j = t0 + (j - K) dt, j = 0..n+K: valid on [t0, t0 + (n - K) dt].
   BSpline(double t0, double dt, std::vector<G> ctrl) : ctrl_(std::move(ctrl)), uniform_(true) {
-    check(ctrl_.size() > static_cast<std::size_t>(K), "needs at least K + 1 control points");
+    check(ctrl_.size() > static_cast<std::size_t>(K),
+          "needs at least K + 1 control points, got " + std::to_string(ctrl_.size()));
     check(std::isfinite(t0) && std::isfinite(dt) && dt > 0, "needs finite t0 and dt > 0");
     const int n = num_control_points();
     knots_.resize(static_cast<std::size_t>(n + K + 1));
@@ -184,7 +185,8 @@ class BSpline {
   //    clamped spline through x_0 and x_{n-1}; the boundary knots of (19.36)).
   BSpline(std::vector<double> knots, std::vector<G> ctrl)
       : ctrl_(std::move(ctrl)), knots_(std::move(knots)), uniform_(false) {
-    check(ctrl_.size() > static_cast<std::size_t>(K), "needs at least K + 1 control points");
+    check(ctrl_.size() > static_cast<std::size_t>(K),
+          "needs at least K + 1 control points, got " + std::to_string(ctrl_.size()));
     const std::size_t n = ctrl_.size();
     for (std::size_t j = 0; j < knots_.size(); ++j) {
       check(std::isfinite(knots_[j]), "knot " + std::to_string(j) + " is not finite");
@@ -210,7 +212,12 @@ class BSpline {
 
   // Replaces control point i (and the two v_j that read it).
   void set_control_point(int i, const G& x) {
-    ctrl_.at(static_cast<std::size_t>(i)) = x;
+    if (i < 0 || i >= num_control_points()) {
+      throw std::out_of_range("spline::BSpline::set_control_point: control point " +
+                              std::to_string(i) + " is outside 0.." +
+                              std::to_string(num_control_points() - 1));
+    }
+    ctrl_[static_cast<std::size_t>(i)] = x;
     for (int j = std::max(i, 1); j <= std::min(i + 1, num_control_points() - 1); ++j) set_delta(j);
   }
 

@@ -158,10 +158,12 @@ void check_fit_input(const std::vector<Sample<G>>& samples,
   constexpr const char* where = "spline::fit_bspline";
   const double t0 = grid.t0, dt = grid.dt, t_end = grid.t_end();
   require(grid.n > K && std::isfinite(t0) && dt > 0 && std::isfinite(dt), where,
-          "needs more than K control points, finite t0 and dt > 0");
+          "needs more than K = ", K, " control points, finite t0 and dt > 0, got ", grid.n,
+          " control points, t0 = ", t0, ", dt = ", dt);
   require(!samples.empty(), where, "no samples");
   require(options.value_sigma > 0 && options.velocity_sigma > 0 && options.smoothness >= 0, where,
-          "sigmas must be > 0 and smoothness >= 0");
+          "sigmas must be > 0 and smoothness >= 0, got value_sigma = ", options.value_sigma,
+          ", velocity_sigma = ", options.velocity_sigma, ", smoothness = ", options.smoothness);
   for (std::size_t k = 0; k < samples.size(); ++k) {
     require(samples[k].t >= t0 && samples[k].t <= t_end, where, "sample ", k,
             " at t = ", samples[k].t, " is outside [", t0, ", ", t_end, "]");
