@@ -194,15 +194,23 @@ TEST(Eskf, RestEstimateRecoversKnownNoise) {
   broken[700].acc.x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(estimate_rest(broken, dt, cls).count, 700u);
   broken[10].acc.x() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(estimate_rest(broken, dt, cls), std::invalid_argument);
-  EXPECT_THROW(estimate_rest(std::span(samples).first(49), dt, cls), std::invalid_argument);
-  EXPECT_THROW(estimate_rest(samples, 0.0, cls), std::invalid_argument);
+  // each message names the sample, the count, dt or the class figure that was wrong
+  const auto rest_rejects = [&](std::span<const ImuSample> s, double step, const ImuClass& c,
+                                std::initializer_list<std::string_view> parts) {
+    return ThrowsNaming<std::invalid_argument>([&] { estimate_rest(s, step, c); }, parts);
+  };
+  EXPECT_TRUE(rest_rejects(broken, dt, cls, {"estimate_rest", "sample 10 is not finite"}));
+  EXPECT_TRUE(rest_rejects(std::span(samples).first(49), dt, cls,
+                           {"estimate_rest", "49 samples", "needs 50"}));
+  EXPECT_TRUE(rest_rejects(samples, 0.0, cls, {"estimate_rest", "dt", "got 0"}));
   ImuClass bad = cls;
   bad.gyro_bias_walk = -1e-5;
-  EXPECT_THROW(estimate_rest(samples, dt, bad), std::invalid_argument);
+  EXPECT_TRUE(rest_rejects(samples, dt, bad, {"estimate_rest", "gyro_bias_walk"}));
   bad = cls;
   bad.movement_time = 0.0;
-  EXPECT_THROW(liekit::estimation::eskf_params_from_rest(r, bad), std::invalid_argument);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { liekit::estimation::eskf_params_from_rest(r, bad); },
+      {"eskf_params_from_rest", "movement_time"}));
 }
 
 // bias_sigma, the std of the rest mean as the bias at the phase's end, against Monte Carlo:
