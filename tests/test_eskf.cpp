@@ -195,7 +195,7 @@ TEST(Eskf, RestEstimateRecoversKnownNoise) {
   EXPECT_EQ(estimate_rest(broken, dt, cls).count, 700u);
   broken[10].acc.x() = std::numeric_limits<double>::quiet_NaN();
   // each message names the sample, the count, dt or the class figure that was wrong
-  const auto rest_rejects = [&](std::span<const ImuSample> s, double step, const ImuClass& c,
+  const auto rest_rejects = [&](const auto& s, double step, const ImuClass& c,
                                 std::initializer_list<std::string_view> parts) {
     return ThrowsNaming<std::invalid_argument>([&] { estimate_rest(s, step, c); }, parts);
   };

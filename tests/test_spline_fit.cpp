@@ -226,7 +226,7 @@ TEST(SplineFit, BadInputIsRefused) {
   const liekit::spline::BSpline<3, SO3d> truth(0.0, 1.0, random_walk<SO3d>(6, 0.3, urbg));
   auto samples = sample(truth, 10, 0.0, urbg);
   liekit::spline::FitOptions o;
-  const auto refuses = [&](double dt, int n, const char* what) {
+  const auto refuses = [&](double dt, int n, const std::string& what) {
     EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
         [&] { liekit::spline::fit_bspline<3>(samples, 0.0, dt, n, o); },
         {"spline::fit_bspline", what}));
@@ -242,7 +242,7 @@ TEST(SplineFit, BadInputIsRefused) {
   refuses(1.0, 6, "value_sigma = 0");
   o = {};
   samples.push_back({3.5, SO3d()});  // beyond t_max = 3
-  refuses(1.0, 6, "sample 10 at t = 3.5");
+  refuses(1.0, 6, "sample " + std::to_string(samples.size() - 1) + " at t = 3.5");
 }
 
 }  // namespace test_spline_fit
