@@ -128,6 +128,26 @@ if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_spline.cpp
   set_tests_properties(bench_spline_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
 
+# bench_spline_peers: liekit's splines against basalt-headers' So3Spline on the same control points
+# and times in one run (spline_peers.py), built when basalt's headers and the Sophus it pins are
+# in LIEKIT_PEERS_DIR.  That Sophus only in basalt's unit: it must not meet another Sophus.
+if(EXISTS "${LIEKIT_PEERS_DIR}/basalt-headers/include/basalt/spline/so3_spline.h"
+   AND EXISTS "${LIEKIT_PEERS_DIR}/Sophus-936265f/sophus/so3.hpp")
+  add_executable(bench_spline_peers spline_peers/main.cpp spline_peers/liekit.cpp
+                                    spline_peers/basalt.cpp)
+  target_link_libraries(bench_spline_peers PRIVATE liekit::liekit benchmark::benchmark)
+  liekit_target_defaults(bench_spline_peers)
+  liekit_native_flags(bench_spline_peers)
+  set_source_files_properties(spline_peers/basalt.cpp PROPERTIES COMPILE_OPTIONS
+    "-isystem;${LIEKIT_PEERS_DIR}/basalt-headers/include;-isystem;${LIEKIT_PEERS_DIR}/Sophus-936265f")
+  add_test(NAME bench_spline_peers_smoke
+    COMMAND bench_spline_peers --benchmark_min_time=0.001 --benchmark_filter=K3/value/)
+  set_tests_properties(bench_spline_peers_smoke PROPERTIES LABELS bench TIMEOUT 300)
+else()
+  message(STATUS "liekit: bench_spline_peers skipped (no basalt-headers and Sophus-936265f in "
+                 "${LIEKIT_PEERS_DIR})")
+endif()
+
 # posegraph: a g2o file solved by liekit's sparse LM or by Ceres, one JSON line (see its header);
 # also writes synthetic graphs.  Smoke test: a generated 2D grid, generated and solved.
 if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/posegraph.cpp")
