@@ -20,8 +20,10 @@
 // its derivative).  Jacobians with respect to the K + 1 active control points are right
 // Jacobians: d/d(delta) of f(.., x_m exp(delta), ..) (-) f at delta = 0, for f = x(t) (read on the
 // right), vel, acc and jerk; one backward pass over the exp, Ad and dr_exp of each factor,
-// computed once in the forward pass, gives all of them (see jacobians()).  The dr_expinv and
-// dl_expinv of every v_j, which the Jacobians read, are computed once per control point.
+// computed once in the forward pass, gives all of them (see jacobians()).  The Jacobians read
+// dr_expinv(v_j), from the log's own trigonometry, and Ad_{exp(-v_j)} = Ad_{x_j^-1 x_{j-1}} (the
+// product dl_expinv(v_j) = dr_expinv(v_j) Ad_{exp(-v_j)}, without a second trigonometry): on a
+// spline object once per control point, in eval_segment once per evaluation.
 //
 // Over ceres::Jet (a spline residual under ceres::AutoDiffCostFunction): x(t), vel and acc are
 // evaluated on the Jets' values with the analytic Jacobians above, and the derivative parts
@@ -99,9 +101,11 @@ constexpr std::array<double, 2 * K + 2> integer_knots() {
   return tau;
 }
 
-// Values and the first three u-derivatives of the cumulative basis at u (row d: d-th derivative).
+// Values and the first three u-derivatives of the cumulative basis at u (row d: d-th
+// derivative); rows from `rows` on are left 0.
 template <int K>
-std::array<std::array<double, K + 1>, 4> evaluate_basis(const Matrix<K>& m, double u) {
+std::array<std::array<double, K + 1>, 4> evaluate_basis(const Matrix<K>& m, double u,
+                                                        int rows = 4) {
   std::array<std::array<double, K + 1>, 4> b{};
   std::array<double, K + 1> up{};  // u^l
   up[0] = 1.0;
@@ -109,12 +113,12 @@ std::array<std::array<double, K + 1>, 4> evaluate_basis(const Matrix<K>& m, doub
   std::array<std::array<double, K + 1>, 4> pw{};  // d^d/du^d of u^l = l (l-1) .. (l-d+1) u^(l-d)
   for (int l = 0; l <= K; ++l) {
     double f = 1.0;
-    for (int d = 0; d < 4 && d <= l; ++d) {
+    for (int d = 0; d < rows && d <= l; ++d) {
       pw[d][l] = f * up[l - d];
       f *= l - d;
     }
   }
-  for (int d = 0; d < 4; ++d) {
+  for (int d = 0; d < rows; ++d) {
     for (int a = 0; a <= K; ++a) {
       double s = 0.0;
       for (int l = 0; l <= K; ++l) s += pw[d][l] * m[l][a];
@@ -134,6 +138,10 @@ struct Algebra {
   static const Mat& from(const Jacobian& J) { return J; }
   static const Jacobian& dense(const Mat& M) { return M; }
   static void add_identity(Mat& M, double d) { M.diagonal().array() += typename G::Scalar(d); }
+  // out = a b, out += a b, out -= a b, with no temporary (out is neither a nor b)
+  static void mul(Mat& out, const Mat& a, const Mat& b) { out.noalias() = a * b; }
+  static void add_mul(Mat& out, const Mat& a, const Mat& b) { out.noalias() += a * b; }
+  static void sub_mul(Mat& out, const Mat& a, const Mat& b) { out.noalias() -= a * b; }
 };
 template <class G>
 requires requires {
@@ -146,6 +154,9 @@ struct Algebra<G> {
   static Mat from(const Jacobian& J) { return Mat::from_dense(J); }
   static Jacobian dense(const Mat& M) { return M.dense(); }
   static void add_identity(Mat& M, double d) { M.add_identity(typename G::Scalar(d)); }
+  static void mul(Mat& out, const Mat& a, const Mat& b) { out = a * b; }
+  static void add_mul(Mat& out, const Mat& a, const Mat& b) { out += a * b; }
+  static void sub_mul(Mat& out, const Mat& a, const Mat& b) { out = out - a * b; }
 };
 
 }  // namespace detail
@@ -225,9 +236,9 @@ class BSpline {
       if (!J) return evaluate_dual(x.data(), kUniform, u, dt, vel, acc);
     }
     std::array<Tangent, K + 1> v;
-    v[0].setZero();
-    for (int j = 1; j <= K; ++j) v[j] = x[j].rminus(x[j - 1]);
-    return evaluate_core(x[0], v.data(), nullptr, kUniform, u, dt, vel, acc, nullptr, J);
+    std::array<DexpInv, K + 1> dinv;
+    deltas(x.data(), v.data(), J ? dinv.data() : nullptr);
+    return evaluate_core(x[0], v.data(), dinv.data(), kUniform, u, dt, vel, acc, nullptr, J);
   }
 
   // The cumulative product x0 exp(b_1 v_1) .. exp(b_K v_K) of one segment and its body-frame
@@ -257,6 +268,10 @@ class BSpline {
   }
 
  private:
+  using Alg = detail::Algebra<G>;
+  using Mat = typename Alg::Mat;       // a Jacobian in the form the chains multiply fastest
+  using DexpInv = std::array<Mat, 2>;  // {dr_expinv(v_j), Ad_{exp(-v_j)}}
+
   static void check(bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("spline::BSpline: " + what);
   }
@@ -267,7 +282,7 @@ class BSpline {
     deltas_.resize(static_cast<std::size_t>(n));
     dexpinv_.resize(static_cast<std::size_t>(n));
     deltas_[0].setZero();
-    dexpinv_[0] = {Alg::from(Jacobian::Identity()), Alg::from(Jacobian::Identity())};
+    dexpinv_[0] = {Alg::from(Jacobian::Identity()), Alg::from(Jacobian::Identity())};  // unused
     for (int j = 1; j < n; ++j) set_delta(j);
     if (!uniform_) {
       basis_.resize(static_cast<std::size_t>(n - K));
@@ -281,12 +296,26 @@ class BSpline {
     }
   }
 
-  // v_j = log(x_{j-1}^-1 x_j), its dr_expinv (the log's own Jacobian) and dl_expinv.
+  // v_j = log(d), d = x_{j-1}^-1 x_j; with dinv, its dr_expinv (the log's own Jacobian) and
+  // Ad_{d^-1}.
+  static void delta(const G& x0, const G& x1, Tangent& v, DexpInv* dinv) {
+    const G d = x0.inverse() * x1;
+    if (!dinv) {
+      v = d.log();
+      return;
+    }
+    Jacobian hi;
+    v = d.log(&hi);
+    *dinv = {Alg::from(hi), Alg::from(d.inverse().Ad())};
+  }
+  // v[1..K] of the K + 1 control points x[0..K] (v[0] = 0), and their dinv when asked for.
+  static void deltas(const G* x, Tangent* v, DexpInv* dinv) {
+    v[0].setZero();
+    for (int j = 1; j <= K; ++j) delta(x[j - 1], x[j], v[j], dinv ? &dinv[j] : nullptr);
+  }
   void set_delta(int j) {
     const auto k = static_cast<std::size_t>(j);
-    Jacobian hi;
-    deltas_[k] = (ctrl_[k - 1].inverse() * ctrl_[k]).log(&hi);
-    dexpinv_[k] = {Alg::from(hi), Alg::from(G::dl_expinv(deltas_[k]))};
+    delta(ctrl_[k - 1], ctrl_[k], deltas_[k], &dexpinv_[k]);
   }
 
   // The segment index i (K <= i < n) holding t (clamped), and u in [0, 1].
@@ -336,21 +365,20 @@ class BSpline {
     return x;
   }
 
-  // One segment from its first control point and v[1..K] (v[0] unused), with dr_expinv and
-  // dl_expinv of each v_j when known (else nullptr).  A forward pass builds x, vel, acc, jerk by
+  // One segment from its first control point and v[1..K] (v[0] unused), with dr_expinv(v_j) and
+  // Ad_{exp(-v_j)} of each (read only for Jacobians).  A forward pass builds x, vel, acc, jerk by
   // (19.26), (19.29) and keeps each factor's exp, Ad and the derivatives of its step; the
   // Jacobians then come from one backward pass (see jacobians()).
-  using Alg = detail::Algebra<G>;
-  using Mat = typename Alg::Mat;       // a Jacobian in the form the chains multiply fastest
-  using DexpInv = std::array<Mat, 2>;  // {dr_expinv(v_j), dl_expinv(v_j)}
   static G evaluate_core(const G& x0, const Tangent* v, const DexpInv* dinv,
                          const detail::Matrix<K>& m, double u, double h, Tangent* vel, Tangent* acc,
                          Tangent* jerk, Jacobians* J) {
-    const auto b = detail::evaluate_basis<K>(m, u);
-    const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
     // Jacobians of vel (acc, jerk) only when vel (acc, jerk) is asked for.
     const int jac_level = J == nullptr ? -1 : jerk ? 3 : acc ? 2 : vel ? 1 : 0;
     const bool want_vel = vel || acc || jerk || jac_level >= 1, want_acc = acc || jerk;
+    // the basis derivatives read: b' for vel, b'' for acc and the vel Jacobians, b''' for jerk
+    const int rows = jerk ? 4 : (want_acc || jac_level >= 1) ? 3 : want_vel ? 2 : 1;
+    const auto b = detail::evaluate_basis<K>(m, u, rows);
+    const double s1 = 1.0 / h, s2 = s1 * s1, s3 = s2 * s1;  // d/dt = (1/h) d/du
     Steps steps;
     if constexpr (K == 1) {  // GCC 12 -Wmaybe-uninitialized false positive at K = 1
       steps.dexp.fill(Alg::Zero());
@@ -447,13 +475,14 @@ class BSpline {
       xr[a] = GR::from_coeffs_unchecked(c);
       eps[a].noalias() = xr[a].ambient_minus_jacobian().lazyProduct(D);
     }
+    using OnValues = BSpline<K, GR>;
     std::array<TR, K + 1> v;
-    v[0].setZero();
-    for (int j = 1; j <= K; ++j) v[j] = xr[j].rminus(xr[j - 1]);
-    typename BSpline<K, GR>::Jacobians J;
+    std::array<typename OnValues::DexpInv, K + 1> dinv;
+    OnValues::deltas(xr.data(), v.data(), dinv.data());
+    typename OnValues::Jacobians J;
     TR vr, ar;
-    const GR y = BSpline<K, GR>::evaluate_core(
-        xr[0], v.data(), nullptr, m, u, h, vel ? &vr : nullptr, acc ? &ar : nullptr, nullptr, &J);
+    const GR y = OnValues::evaluate_core(xr[0], v.data(), dinv.data(), m, u, h, vel ? &vr : nullptr,
+                                         acc ? &ar : nullptr, nullptr, &J);
     Part dy = Part::Zero(), dv = Part::Zero(), da = Part::Zero();
     for (int a = 0; a <= K; ++a) {
       dy.noalias() += J.value[a].lazyProduct(eps[a]);
@@ -490,9 +519,9 @@ class BSpline {
   // and H_j = dacc/dw_j = P_j dq_j/dw_j + H_{j+1} Ad_{A_{j+1}^-1}, where dq_j/dw_j = -b'_j ad_{v_j}
   // (the bracket of (19.29)):
   //   dx/dv_j = P_j dexp_j,  dvel/dv_j = P_j dw_j,  dacc/dv_j = P_j dq_j + H_j dw_j;
-  // v_j = log(x_{j-1}^-1 x_j) reads control points j (dr_expinv(v_j)) and j - 1 (-dl_expinv(v_j)),
-  // and x_0 moves x by Ad_{R_0^-1}.  About 5K matrix products for x, vel and acc, against the
-  // K(K + 3)/2 per output of forward propagation.
+  // v_j = log(x_{j-1}^-1 x_j) reads control points j (dr_expinv(v_j)) and j - 1 (-dl_expinv(v_j)
+  // = -dr_expinv(v_j) Ad_{exp(-v_j)}), and x_0 moves x by Ad_{R_0^-1}.  About 5K matrix products
+  // for x, vel and acc, against the K(K + 3)/2 per output of forward propagation.
   //
   // Jerk, r_j = Ad_{A_j^-1} r_{j-1} + d3 v_j + d2 [w_j, v_j] + 2 d1 [q_j, v_j] - d1^2 [[w_j, v_j],
   // v_j] (d1, d2, d3 the first three derivatives of b_j in t), by the same pass with w_j and q_j
@@ -503,63 +532,73 @@ class BSpline {
   static void jacobians(Jacobians& J, const Tangent* v, const DexpInv* dinv, const Steps& s,
                         int level) {
     J.first = 0;
-    std::array<Mat, K + 1> dx, dvel, dacc, djerk;
-    dvel.fill(Alg::Zero());  // read only at level >= 1 (2, 3), which GCC 12 cannot always see
-    dacc.fill(Alg::Zero());
-    djerk.fill(Alg::Zero());
+    // Dense Jacobians are built in J itself; the structured ones (SE3) in their own form first.
+    using Blocks = std::array<Mat, K + 1>;
+    [[maybe_unused]] Blocks own_value, own_vel, own_acc, own_jerk;
+    const auto out = [](auto& dense, Blocks& own) -> Blocks& {
+      if constexpr (std::is_same_v<std::remove_reference_t<decltype(dense)>, Blocks>) {
+        return dense;
+      } else {
+        return own;
+      }
+    };
+    Blocks &value = out(J.value, own_value), &vel = out(J.vel, own_vel);
+    Blocks &acc = out(J.acc, own_acc), &jerk = out(J.jerk, own_jerk);
+    // Step j adds d/dv_j dr_expinv(v_j) to block j and its -(...) Ad_{exp(-v_j)} to block j - 1
+    // (which step j - 1 then adds to).
+    const auto spread = [&](Blocks& blocks, int j, const Mat& d_dv) {
+      Mat part;
+      Alg::mul(part, d_dv, dinv[j][0]);
+      if (j == K) {
+        blocks[j] = part;
+      } else {
+        blocks[j] += part;
+      }
+      blocks[j - 1] = Alg::Zero();
+      Alg::sub_mul(blocks[j - 1], part, dinv[j][1]);
+    };
     Mat H_carry = Alg::Zero();                         // H_{j+1} Ad_{A_{j+1}^-1}
     Mat Q_carry = Alg::Zero(), W_carry = Alg::Zero();  // Q_{j+1}, W_{j+1} times Ad_{A_{j+1}^-1}
     G R = G::Identity();
+    Mat d_dv;
     for (int j = K; j >= 1; --j) {
       const Mat P = Alg::from(R.inverse().Ad());
-      dx[j] = P * s.dexp[j];
-      if (level >= 1) dvel[j] = P * s.dw[j];
+      Alg::mul(d_dv, P, s.dexp[j]);
+      spread(value, j, d_dv);
+      if (level >= 1) {
+        Alg::mul(d_dv, P, s.dw[j]);
+        spread(vel, j, d_dv);
+      }
       if (level >= 2) {
         const Mat ad = Alg::from(G::ad(v[j]));
         const Mat H = H_carry - P * ad * s.d1[j];
-        dacc[j] = P * s.dq[j] + H * s.dw[j];
-        H_carry = H * s.adj[j];
+        Alg::mul(d_dv, P, s.dq[j]);
+        Alg::add_mul(d_dv, H, s.dw[j]);
+        spread(acc, j, d_dv);
+        Alg::mul(H_carry, H, s.adj[j]);
         if (level >= 3) {
           const double d1 = s.d1[j], d2 = s.d2[j];
           const Mat Pad = P * ad;
           const Mat Q = Q_carry - Pad * (2.0 * d1);
           const Mat W = W_carry - Q * ad * d1 - Pad * d2 - Pad * ad * (d1 * d1);
-          djerk[j] = P * s.dr[j] + Q * s.dq[j] + W * s.dw[j];
-          Q_carry = Q * s.adj[j];
-          W_carry = W * s.adj[j];
+          Alg::mul(d_dv, P, s.dr[j]);
+          Alg::add_mul(d_dv, Q, s.dq[j]);
+          Alg::add_mul(d_dv, W, s.dw[j]);
+          spread(jerk, j, d_dv);
+          Alg::mul(Q_carry, Q, s.adj[j]);
+          Alg::mul(W_carry, W, s.adj[j]);
         }
       }
       R = s.factor[j] * R;
     }
-    // v_j reads control points j (dr_expinv) and j - 1 (-dl_expinv); x_0 moves x by Ad_{R_0^-1}.
-    std::array<Mat, K + 1> value, vel, acc, jerk;
-    value[0] = Alg::from(R.inverse().Ad());
-    vel[0] = acc[0] = jerk[0] = Alg::Zero();
-    for (int m = 1; m <= K; ++m) {
-      DexpInv computed;
-      if (!dinv) computed = {Alg::from(G::dr_expinv(v[m])), Alg::from(G::dl_expinv(v[m]))};
-      const Mat& hi = dinv ? dinv[m][0] : computed[0];
-      const Mat& lo = dinv ? dinv[m][1] : computed[1];
-      value[m] = dx[m] * hi;
-      value[m - 1] = value[m - 1] - dx[m] * lo;
-      if (level >= 1) {
-        vel[m] = dvel[m] * hi;
-        vel[m - 1] = vel[m - 1] - dvel[m] * lo;
+    value[0] += Alg::from(R.inverse().Ad());  // x_0 moves x by Ad_{R_0^-1}
+    if constexpr (!std::is_same_v<Mat, Jacobian>) {
+      for (int m = 0; m <= K; ++m) {
+        J.value[m] = Alg::dense(value[m]);
+        if (level >= 1) J.vel[m] = Alg::dense(vel[m]);
+        if (level >= 2) J.acc[m] = Alg::dense(acc[m]);
+        if (level >= 3) J.jerk[m] = Alg::dense(jerk[m]);
       }
-      if (level >= 2) {
-        acc[m] = dacc[m] * hi;
-        acc[m - 1] = acc[m - 1] - dacc[m] * lo;
-      }
-      if (level >= 3) {
-        jerk[m] = djerk[m] * hi;
-        jerk[m - 1] = jerk[m - 1] - djerk[m] * lo;
-      }
-    }
-    for (int m = 0; m <= K; ++m) {
-      J.value[m] = Alg::dense(value[m]);
-      if (level >= 1) J.vel[m] = Alg::dense(vel[m]);
-      if (level >= 2) J.acc[m] = Alg::dense(acc[m]);
-      if (level >= 3) J.jerk[m] = Alg::dense(jerk[m]);
     }
   }
 
@@ -586,7 +625,7 @@ class BSpline {
   std::vector<double> knots_;
   bool uniform_;
   std::vector<Tangent> deltas_;   // deltas_[j] = v_j = log(x_{j-1}^-1 x_j), deltas_[0] unused
-  std::vector<DexpInv> dexpinv_;  // dexpinv_[j] = {dr_expinv(v_j), dl_expinv(v_j)}
+  std::vector<DexpInv> dexpinv_;  // dexpinv_[j] = {dr_expinv(v_j), Ad_{exp(-v_j)}}
   std::vector<detail::Matrix<K>> basis_;  // non-uniform: per segment i - K
 };
 
