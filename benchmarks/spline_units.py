@@ -1,7 +1,12 @@
 #!/usr/bin/env python3
 """Runs bench_spline and prints its timings in units of one exp of the same group, measured in
-the same run, beside the figures of basalt-headers (Sommer et al., CVPR 2020) measured for the
-project on this machine kind, and the issue's goals.
+the same run, and the issue's goals.  The spline rows here are liekit's own: value, vel, acc
+and Jacobians on a built spline (v_j cached at construction) and from raw control points
+(segment_value_jac, the residuals).  The comparison with basalt-headers' splines, timed in the
+same run on the same inputs, is benchmarks/spline_peers.py; the only basalt figures here are
+those of its Ceres autodiff residual, measured for the project on this machine kind (not in
+this run), beside liekit's residual under Ceres autodiff, whose Jets evaluate the spline
+analytically (evaluate_dual) where basalt differentiates its spline through the Jets.
 
     benchmarks/spline_units.py BUILD/benchmarks/bench_spline [bench_spline options...]
 
@@ -18,19 +23,16 @@ import statistics
 import subprocess
 import sys
 
-# basalt-headers in exp units, (cubic, quintic), SO3; None: basalt has no such figure.
+# basalt-headers' Ceres autodiff of a value residual in exp units (cubic, quintic), SO3, stored
+# (not this run), beside liekit's (TangentAutoDiffCost) and ceres::AutoDiffCostFunction over
+# liekit's raw blocks (9 coefficients for SO3, where basalt's quaternion has 4: not held to the
+# goal).
 BASALT = {
-    "value": (27, 45),
-    "value_vel_acc": (36, 59),
-    "value_jac": (42, 68),
-    "all": (102, 174),
-    # basalt's Ceres autodiff of a value residual, beside liekit's (TangentAutoDiffCost) and
-    # ceres::AutoDiffCostFunction over liekit's raw blocks (9 coefficients for SO3, where
-    # basalt's quaternion has 4: not held to the goal)
     "residual_tangent": (136, 312),
     "residual_ceres": (136, 312),
 }
-GOAL = 1.3  # every SO3 figure at least 1.3x below basalt's
+GOAL = 1.3  # the autodiff residual at least 1.3x below basalt's, in exp units
+SE3_GOAL = 2.0  # SE3's value + derivatives + Jacobians within 2x of SO3's, in exp units
 NO_GOAL = {"residual_ceres"}
 ROWS = ["value", "value_vel_acc", "value_jac", "all", "segment_value_jac", "residual_analytic",
         "residual_tangent", "residual_ceres"]
@@ -58,9 +60,10 @@ def main():
         times.setdefault(name, []).append(b["cpu_time"])
     pick = min if args.min else statistics.median
     t = {k: pick(v) for k, v in times.items()}
-    ok = True
+    missed = []
     for group in ["SO3", "S3", "SE3"]:
-        print(f"\n{group}: time / time({group}/exp) of the same run; basalt in exp units")
+        print(f"\n{group}: time / time({group}/exp) of the same run; basalt: its autodiff "
+              "residual, stored figure in its exp units (not this run)")
         print("| figure | K=3 | basalt | K=5 | basalt |")
         print("|---|---|---|---|---|")
         for row in ROWS:
@@ -76,7 +79,8 @@ def main():
                 if units is not None and ref is not None and row not in NO_GOAL:
                     if units * GOAL > ref:
                         mark = " (goal missed)"
-                        ok = False
+                        missed.append(f"{group}/K{k}/{row}: {units:.1f} units, goal <= "
+                                      f"{ref / GOAL:.1f}")
                 cells.append(f"{units:.1f}{mark}" if units is not None else "-")
                 cells.append(str(ref) if ref is not None else "-")
             print(f"| {row} | " + " | ".join(cells) + " |")
@@ -92,8 +96,13 @@ def main():
         if all(so3) and all(se3):
             r = (se3[0] / se3[1]) / (so3[0] / so3[1])
             print(f"K={k}: SE3 / SO3 cost of value + derivatives + Jacobians, in exp units: {r:.2f}"
-                  f"{'' if r <= 2 else ' (goal: <= 2)'}")
-    return 0 if ok else 0
+                  f"{'' if r <= SE3_GOAL else f' (goal missed: <= {SE3_GOAL})'}")
+            if r > SE3_GOAL:
+                missed.append(f"K={k} SE3 / SO3 all: {r:.2f}, goal <= {SE3_GOAL}")
+    if missed:
+        print("spline_units.py: goal missed: " + "; ".join(missed), file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
