@@ -4,7 +4,10 @@ by Ceres on the same problem (liekit::CeresManifold), by Ceres as its pose_graph
 up, and by liekit on the SE-Sync objective; each run repeated, the median time kept.
 
     python3 benchmarks/posegraph_table.py build/bench/benchmarks/posegraph FILE.g2o... [--reps 5]
-        [--runs N] (the first N solvers only) [--no-header]
+        [--runs N] (the first N solvers only) [--init chordal] [--no-header]
+
+--init chordal starts the first solvers (those of the files' objective) from the chordal
+estimate, its time included; the labels say "chordal start".
 """
 import argparse
 import json
@@ -42,15 +45,20 @@ def main():
     p.add_argument("files", nargs="+")
     p.add_argument("--reps", type=int, default=5)
     p.add_argument("--runs", type=int, default=len(RUNS), help="only the first RUNS solvers")
+    p.add_argument("--init", choices=["file", "chordal"], default="file")
     p.add_argument("--header", action=argparse.BooleanOptionalAction, default=True)
     a = p.parse_args()
+    runs = RUNS[:a.runs]
+    if a.init == "chordal":
+        runs = [(label + ", chordal start", args + ["--init", "chordal"], weighting)
+                for label, args, weighting in runs if "--init" not in args]
     if a.header:
         print("| file | solver | weighting | final cost (liekit) | SE-Sync cost | iterations "
               "| time (s) | time / liekit |")
         print("|---|---|---|---|---|---|---|---|")
     for path in a.files:
         base = None
-        for label, args, weighting in RUNS[:a.runs]:
+        for label, args, weighting in runs:
             r = run(a.exe, path, args, a.reps)
             if base is None:
                 base = r["time_s"]

@@ -9,7 +9,9 @@ Options it does not know go to bench_spline (e.g. --benchmark_repetitions=5); wi
 repetitions the median is used, or with --min the fastest repetition (the estimate least
 disturbed by other work on a shared machine; pair it with
 --benchmark_enable_random_interleaving=true so that every figure and its exp unit see the same
-conditions).  --json FILE reads a saved run (--benchmark_format=json).
+conditions).  --json FILE reads a saved run (--benchmark_format=json).  --markdown separates
+the tables and lines by blank lines and lists the ratio lines (scripts/figures.sh writes that
+output into docs/spline.md).  Exits 1 when an SO3 figure misses its goal against basalt.
 """
 
 import argparse
@@ -41,6 +43,7 @@ def main():
     ap.add_argument("binary", nargs="?")
     ap.add_argument("--json")
     ap.add_argument("--min", action="store_true", help="fastest repetition instead of the median")
+    ap.add_argument("--markdown", action="store_true", help="blank lines between the blocks")
     args, rest = ap.parse_known_args()
     if args.json:
         data = json.load(open(args.json))
@@ -59,8 +62,9 @@ def main():
     pick = min if args.min else statistics.median
     t = {k: pick(v) for k, v in times.items()}
     ok = True
+    gap, item = ("\n", "- ") if args.markdown else ("", "")
     for group in ["SO3", "S3", "SE3"]:
-        print(f"\n{group}: time / time({group}/exp) of the same run; basalt in exp units")
+        print(f"\n{group}: time / time({group}/exp) of the same run; basalt in exp units{gap}")
         print("| figure | K=3 | basalt | K=5 | basalt |")
         print("|---|---|---|---|---|")
         for row in ROWS:
@@ -80,20 +84,21 @@ def main():
                 cells.append(f"{units:.1f}{mark}" if units is not None else "-")
                 cells.append(str(ref) if ref is not None else "-")
             print(f"| {row} | " + " | ".join(cells) + " |")
+        print(gap, end="")
         for k in (3, 5):
             a = t.get(f"{group}/K{k}/residual_analytic")
             j, c = t.get(f"{group}/K{k}/residual_tangent"), t.get(f"{group}/K{k}/residual_ceres")
             if a and j and c:
-                print(f"{group} K={k}: TangentAutoDiffCost / analytic = {j / a:.1f}, "
+                print(f"{item}{group} K={k}: TangentAutoDiffCost / analytic = {j / a:.1f}, "
                       f"AutoDiffCostFunction / analytic = {c / a:.1f}")
     for k in (3, 5):
         so3 = t.get(f"SO3/K{k}/all"), t.get(f"SO3/K{k}/exp")
         se3 = t.get(f"SE3/K{k}/all"), t.get(f"SE3/K{k}/exp")
         if all(so3) and all(se3):
             r = (se3[0] / se3[1]) / (so3[0] / so3[1])
-            print(f"K={k}: SE3 / SO3 cost of value + derivatives + Jacobians, in exp units: {r:.2f}"
+            print(f"{item}K={k}: SE3 / SO3 cost of value + derivatives + Jacobians, in exp units: {r:.2f}"
                   f"{'' if r <= 2 else ' (goal: <= 2)'}")
-    return 0 if ok else 0
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
