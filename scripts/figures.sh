@@ -113,7 +113,9 @@ section_sparse() {
 }
 
 section_posegraph() {
-  build_targets posegraph
+  build_targets posegraph bench_posegraph_generate
+  measure posegraph posegraph-generate "${bench_env[@]}" "${pin[@]}" "$py" \
+    scripts/figures_tables.py generate "$bin/bench_posegraph_generate"
   if [ -f "$data/posegraph/sphere2500.g2o" ]; then
     measure posegraph posegraph-files "${bench_env[@]}" "${pin[@]}" "$py" \
       benchmarks/posegraph_table.py "$bin/posegraph" "$data"/posegraph/*.g2o --reps 5
@@ -154,8 +156,11 @@ section_spline() {
 section_attitude() {
   build_targets bench_attitude broad_eval
   if [ -f "$data/broad/01_undisturbed_slow_rotation_A.csv" ]; then
-    measure attitude attitude-broad "$py" scripts/figures_tables.py broad "$bin/broad_eval" \
-      "$data"/broad/*.csv
+    local t
+    for t in broad broad-mahony broad-rest broad-eskf broad-eskf-fixed broad-sensitivity; do
+      measure attitude "attitude-${t#broad-}" "$py" scripts/figures_tables.py "$t" \
+        "$bin/broad_eval" "$data"/broad/*.csv
+    done
   else
     skip attitude "$data/broad"
   fi

@@ -6,7 +6,9 @@
     python3 scripts/figures_tables.py attitude BUILD/benchmarks/bench_attitude [bench options...]
     python3 scripts/figures_tables.py ode BUILD/benchmarks/bench_ode [bench options...]
     python3 scripts/figures_tables.py lmsparse BUILD/benchmarks/bench_lm_sparse [bench options...]
+    python3 scripts/figures_tables.py generate BUILD/benchmarks/bench_posegraph_generate [...]
     python3 scripts/figures_tables.py broad BUILD/benchmarks/broad_eval FILE.csv...
+        (also broad-mahony, broad-rest, broad-eskf, broad-eskf-fixed, broad-sensitivity)
     python3 scripts/figures_tables.py nist-lm BUILD/benchmarks/nist_lm FILE.dat...
     python3 scripts/figures_tables.py nist-compare BUILD/benchmarks/nist_compare [options...]
     python3 scripts/figures_tables.py coverage build/coverage/liekit.info
@@ -232,11 +234,23 @@ def lmsparse(exe, args):
     return 0
 
 
+def generate(exe, args):
+    report = run_benchmark(exe, args or ["--benchmark_repetitions=3"])
+    t, reps = collect(report)
+    rows = [[name.split("/", 1)[1], duration(ns)] for name, (ns, _) in t.items()]
+    print(context_line(report, f"CPU time, median of {reps} repetitions"))
+    print()
+    print(table(["shape (2500 SE3 poses, 10 % outlier closures)", "time to generate"], rows))
+    return 0
+
+
 # BROAD's published 9D total RMSE (degrees) of its Mahony and Madgwick (Laidig et al. 2021).
 PUBLISHED = {"01": (3.4222, 2.3096), "06": (4.2889, 2.3070), "15": (9.1997, 12.3043),
              "28": (6.3297, 8.3286)}
 LINE = re.compile(r"^(TRIAL|MEAN) (?:(\S+) )?filter (\S+) mode (\S+) total_deg (\S+) "
-                  r"inclination_deg (\S+)")
+                  r"inclination_deg (\S+) heading_deg (\S+)")
+REST = re.compile(r"^REST (\S+) samples (\S+) duration_s (\S+) gyro_noise (\S+) acc_noise (\S+) "
+                  r"mag_noise (\S+) bias_sigma (\S+)")
 
 
 def broad_run(exe, files, extra):
@@ -247,7 +261,11 @@ def broad_run(exe, files, extra):
         m = LINE.match(line)
         if m:
             trial = m.group(2) or "mean"
-            scores[(trial, m.group(4))] = (float(m.group(5)), float(m.group(6)))
+            scores[(trial, m.group(4))] = (float(m.group(5)), float(m.group(6)),
+                                           float(m.group(7)))
+        m = REST.match(line)
+        if m:
+            scores[(m.group(1), "rest")] = m.groups()[1:]
     return scores
 
 
@@ -287,6 +305,98 @@ def broad(exe, files):
                  "Mahony 9D total", "Madgwick 9D total (published)", "ESKF 9D total",
                  "ESKF 9D inclination", "Mahony 6D inclination", "ESKF 6D inclination",
                  "ESKF fixed defaults, 9D total"], rows))
+    return 0
+
+
+# The published 9D (total, heading, inclination) of BROAD's Mahony, and the 6D inclination of
+# the authors' C code (the data README), per trial.
+PUBLISHED_MAHONY = {"01": (3.4222, 3.2204, 1.1582, 0.5961), "06": (4.2889, 3.8437, 1.9031, 1.2951),
+                    "15": (9.1997, 6.9463, 6.0363, 6.9894), "28": (6.3297, 4.4968, 4.4558, 5.1367)}
+
+
+def broad_mahony(exe, files):
+    """Mahony against the published figures, first-order and exact step."""
+    first = broad_run(exe, files, ["--filter", "mahony", "--first-order"])
+    exact = broad_run(exe, files, ["--filter", "mahony"])
+    rows = []
+    for trial in [k[0] for k in exact if k[1] == "9D" and k[0] != "mean"]:
+        pub = PUBLISHED_MAHONY.get(trial.split("_")[0])
+        if pub:
+            rows.append([trial, "published"] + [f"{v:.4f}" for v in pub])
+        for label, run in (("ours, first-order step", first), ("ours, exact step", exact)):
+            t9, t6 = run[(trial, "9D")], run[(trial, "6D")]
+            rows.append(["" if pub else trial, label,
+                         *(f"{v:.4f}" for v in (t9[0], t9[2], t9[1], t6[1]))])
+    print(table(["trial", "", "9D total", "9D heading", "9D inclination", "6D inclination"],
+                rows))
+    return 0
+
+
+def broad_eskf(exe, files, extra, label_rows):
+    """The ESKF beside the published filters: 9D total, heading, inclination, 6D inclination."""
+    eskf = broad_run(exe, files, ["--filter", extra])
+    mahony6 = broad_run(exe, files, ["--filter", "mahony"]) if label_rows else None
+    trials = [k[0] for k in eskf if k[1] == "9D" and k[0] != "mean"] + ["mean"]
+    rows = []
+    for trial in trials:
+        key = trial.split("_")[0]
+        pub = PUBLISHED.get(key)
+        if trial == "mean":
+            pub = tuple(statistics.mean(v[i] for v in PUBLISHED.values()) for i in (0, 1))
+        e9, e6 = eskf[(trial, "9D")], eskf[(trial, "6D")]
+        m6 = (statistics.mean(v[3] for v in PUBLISHED_MAHONY.values()) if trial == "mean"
+              else PUBLISHED_MAHONY[key][3])
+        best9 = min(e9[0], *pub)
+        best6 = min(e6[1], m6)
+
+        def b(v, best, digits):
+            return f"**{v:.{digits}f}**" if v == best else f"{v:.{digits}f}"
+
+        rows.append([trial.replace("_", " "), b(e9[0], best9, 3), f"{e9[2]:.3f}", f"{e9[1]:.3f}",
+                     b(pub[0], best9, 4), b(pub[1], best9, 4), b(e6[1], best6, 3),
+                     b(m6, best6, 3)])
+    print(table(["trial", "ESKF 9D total", "heading", "inclination", "Mahony 9D total",
+                 "Madgwick 9D total", "ESKF 6D inclination", "Mahony 6D inclination"], rows))
+    return 0
+
+
+def broad_rest(exe, files):
+    runs = broad_run(exe, files, ["--filter", "eskf"])
+    rows = []
+    for (trial, kind), v in runs.items():
+        if kind == "rest":
+            samples, secs, g, a, m, bias = v
+            rows.append([trial.split("_")[0], f"{float(secs):.2f} s, {samples} samples",
+                         f"{float(g):.3e}", f"{float(a):.4f}", f"{float(m):.3f}",
+                         f"{float(bias):.1e}"])
+    print(table(["trial", "rest phase", "σ_g [rad/s/√Hz]", "σ_a [m/s²]", "σ_m [µT]",
+                 "initial bias σ [rad/s]"], rows))
+    return 0
+
+
+# The class figures of the rest rule, each times and divided by 3 (docs/eskf.md).
+SENSITIVITY = [("none: the rest rule", []),
+               ("σ_b / 3", ["--gyro-bias-walk", "6.6667e-6"]),
+               ("σ_b × 3", ["--gyro-bias-walk", "6e-5"]),
+               ("ε / 3", ["--gyro-scale-error", "3.3333e-4"]),
+               ("ε × 3", ["--gyro-scale-error", "3e-3"]),
+               ("σ_ψ / 3 = 1°", ["--mag-heading-error-deg", "1"]),
+               ("σ_ψ × 3 = 9°", ["--mag-heading-error-deg", "9"]),
+               ("T_m / 3", ["--movement-time", "0.33333"]),
+               ("T_m × 3 = 3 s", ["--movement-time", "3"])]
+
+
+def broad_sensitivity(exe, files):
+    rows, header = [], None
+    for label, extra in SENSITIVITY:
+        run = broad_run(exe, files, ["--filter", "eskf", *extra])
+        trials = [k[0] for k in run if k[1] == "9D" and k[0] != "mean"]
+        header = header or ["class figure changed (`" + "`, `".join(
+            x for x in ("--gyro-bias-walk", "--gyro-scale-error", "--mag-heading-error-deg",
+                        "--movement-time")) + "`)"] + [t.split("_")[0] for t in trials] + ["mean"]
+        rows.append([label + (f" ({' '.join(extra)})" if extra else "")] +
+                    [f"{run[(t, '9D')][0]:.3f}" for t in trials + ["mean"]])
+    print(table(header, rows))
     return 0
 
 
@@ -361,7 +471,11 @@ def main(argv):
         sys.exit(__doc__)
     kind, exe, rest = argv[1], argv[2], argv[3:]
     commands = {"ceres": ceres, "control": control, "attitude": attitude, "ode": ode,
-                "lmsparse": lmsparse, "broad": broad, "nist-lm": nist_lm,
+                "lmsparse": lmsparse, "generate": generate, "broad": broad,
+                "broad-mahony": broad_mahony, "broad-rest": broad_rest,
+                "broad-sensitivity": broad_sensitivity,
+                "broad-eskf": lambda e, f: broad_eskf(e, f, "eskf", True),
+                "broad-eskf-fixed": lambda e, f: broad_eskf(e, f, "eskf-fixed", True), "nist-lm": nist_lm,
                 "nist-compare": nist_compare}
     if kind == "coverage":
         return coverage(exe)
