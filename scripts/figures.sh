@@ -12,7 +12,7 @@
 # build/figures/out/NAME.txt.  A section whose inputs (../shared/peers, ../shared/data) are
 # absent is skipped and its blocks are left as they are.  A command that misses its goal still
 # has its table written; the script then exits 1 naming the sections that missed.
-# FIGURES_NO_BUILD=1 uses the programs already in build/figures.
+# FIGURES_NO_BUILD=1 uses the programs already in build/figures (no configure, no build).
 # FIGURES_LARGE=1 adds the 100 000-pose graphs to the posegraph section (about 15 minutes).
 set -uo pipefail
 
@@ -39,10 +39,11 @@ timings=()
 
 configure() {
   [ -n "${configured:-}" ] && return 0
-  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DLIEKIT_BUILD_TESTS=OFF \
-    -DLIEKIT_BUILD_EXAMPLES=ON >"$build.configure.log" 2>&1 ||
-    { cat "$build.configure.log" >&2; echo "figures: configure failed" >&2; exit 2; }
   mkdir -p "$out"
+  [ "${FIGURES_NO_BUILD:-0}" = 1 ] && return 0
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DLIEKIT_BUILD_TESTS=OFF \
+    -DLIEKIT_BUILD_EXAMPLES=ON >"$out/configure.log" 2>&1 ||
+    { cat "$out/configure.log" >&2; echo "figures: configure failed" >&2; exit 2; }
   configured=1
 }
 
@@ -66,8 +67,9 @@ measure() {
   fi
   local stamp
   stamp="Measured $(date -u '+%Y-%m-%d %H:%M') UTC at commit $commit by \`scripts/figures.sh $section\`: \`$cmd\`"
-  "$py" scripts/figures_blocks.py write "$block" "$stamp" "$out/$block.txt" "${docs[@]}" ||
-    exit 2
+  # flock: two runs of the script may write into the same file.
+  flock "$out/.write.lock" "$py" scripts/figures_blocks.py write "$block" "$stamp" \
+    "$out/$block.txt" "${docs[@]}" || exit 2
   if [ "$status" -ne 0 ]; then
     echo "figures: $block: the command exited $status (goal missed or failed); table written" >&2
     missed+=("$section")
