@@ -59,12 +59,13 @@ measure() {
   shift 2
   local cmd="$*" status=0
   echo "== figures: $block: $cmd"
-  "$@" | tee "$out/$block.txt" || status=$?
-  if ! grep -q '^|---' "$out/$block.txt"; then
+  "$@" | tee "$out/$block.run" || status=$?
+  if ! grep -q '^|---' "$out/$block.run"; then
     echo "figures: $block: the command printed no table; its block is left as it was" >&2
     missed+=("$section")
     return
   fi
+  mv "$out/$block.run" "$out/$block.txt"   # the output of the last run written to the block
   local stamp
   stamp="Measured $(date -u '+%Y-%m-%d %H:%M') UTC at commit $commit by \`scripts/figures.sh $section\`: \`$cmd\`"
   # flock: two runs of the script may write into the same file.

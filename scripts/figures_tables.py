@@ -40,14 +40,22 @@ def base_name(name):
     return "/".join(parts)
 
 
-def collect(report, metric="cpu_time", pick=statistics.median):
-    """{name: (time in ns, counters of the first repetition)}, over the repetitions."""
+def collect(report, metric="cpu_time", pick=statistics.median, per_item=False):
+    """{name: (time in ns, counters of the first repetition)}, over the repetitions; per_item:
+    the time of one item (1 / items_per_second, which Google Benchmark takes from CPU time)."""
     runs, counters = {}, {}
+    only_aggregates = all(b.get("run_type") == "aggregate" for b in report["benchmarks"])
     for b in report["benchmarks"]:
-        if b.get("run_type") == "aggregate" or b.get("error_occurred"):
+        if b.get("error_occurred"):
             continue
+        if b.get("run_type") == "aggregate" and not (
+                only_aggregates and b.get("aggregate_name") == "median"):
+            continue  # the repetitions are used, unless only aggregates were reported
         name = base_name(b.get("run_name", b["name"]))
-        runs.setdefault(name, []).append(b[metric] * UNIT_NS[b.get("time_unit", "ns")])
+        if per_item:
+            runs.setdefault(name, []).append(1e9 / b["items_per_second"])
+        else:
+            runs.setdefault(name, []).append(b[metric] * UNIT_NS[b.get("time_unit", "ns")])
         counters.setdefault(name, b)
     return {n: (pick(ts), counters[n]) for n, ts in runs.items()}, \
         max((len(v) for v in runs.values()), default=0)
@@ -147,7 +155,7 @@ def attitude(exe, args):
     report = run_benchmark(exe, args or ["--benchmark_repetitions=10",
                                          "--benchmark_min_time=0.1",
                                          "--benchmark_enable_random_interleaving=true"])
-    t, reps = collect(report, pick=min)
+    t, reps = collect(report, pick=min, per_item=True)
     base = t["BM_FlatScalarBaseline9D"][0]
 
     def cell(name, ratio=False):
@@ -162,7 +170,7 @@ def attitude(exe, args):
         rows.append([f"`Mahony<{g}>`, exact step", cell(f"BM_Mahony/{g}/9D", g == "S3d"),
                      cell(f"BM_Mahony/{g}/6D")])
     slow = [n for n in t if n.startswith("BM_Mahony/") and "d/" in n and t[n][0] >= 100]
-    print(context_line(report, f"CPU time, fastest of {reps} repetitions"))
+    print(context_line(report, f"CPU time per sample, fastest of {reps} repetitions"))
     print()
     print(table(["", "9D", "6D"], rows))
     print()
