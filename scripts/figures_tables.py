@@ -451,7 +451,7 @@ def nist_compare(exe, args):
                  "mean trial steps", "mean accepted", "time ÷ Ceres (geometric mean)"],
                 [[labels.get(r[0], r[0])] + r[1:] for r in rows]))
     failures = lines[lines.index(next(x for x in lines if x.startswith("starts with"))) + 1:]
-    failures = [x.strip() for x in failures if x.strip()]
+    failures = [" ".join(x.split()) for x in failures if x.strip()]
     print()
     print("Starts with LRE < 6: " + ("; ".join(failures) if failures else "none") + ".")
     return 0
