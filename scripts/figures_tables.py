@@ -87,7 +87,10 @@ def context_line(report, what):
 def ceres(exe, args):
     report = run_benchmark(exe, args or ["--benchmark_repetitions=5",
                                          "--benchmark_enable_random_interleaving=true"])
-    t, reps = collect(report, "real_time")
+    # Solves in wall time (the factorization may run BLAS threads), the rest in CPU time.
+    cpu, reps = collect(report)
+    wall, _ = collect(report, "real_time")
+    t = {n: (wall if n.startswith("solve/") else cpu)[n] for n in cpu}
     paths = ["example", "ceres", "liekit"]
     rows = []
     spec = [("one residual block with Jacobians", "residual_block/{}"),
@@ -99,12 +102,12 @@ def ceres(exe, args):
         first = t[pattern.format("liekit")][1]
         if "residual_blocks" in first:
             label += f", {int(first['residual_blocks'])} blocks"
-        if "iterations" in first:
+        if pattern.startswith("solve"):  # the solver's counter, not the benchmark's loop count
             its = "/".join(str(int(t[pattern.format(p)][1]["iterations"])) for p in paths)
             label += f", iterations {its}"
         rows.append([label] + [duration(x) for x in v] +
                     [f"{v[0] / v[2]:.3g}x", f"{v[1] / v[2]:.3g}x"])
-    print(context_line(report, f"wall time, median of {reps} repetitions"))
+    print(context_line(report, f"median of {reps} repetitions; CPU time, solves in wall time"))
     print()
     print(table(["benchmark", "example", "ceres", "liekit", "liekit vs example",
                  "liekit vs ceres"], rows))
