@@ -14,7 +14,9 @@ Options it does not know go to bench_spline (e.g. --benchmark_repetitions=5); wi
 repetitions the median is used, or with --min the fastest repetition (the estimate least
 disturbed by other work on a shared machine; pair it with
 --benchmark_enable_random_interleaving=true so that every figure and its exp unit see the same
-conditions).  --json FILE reads a saved run (--benchmark_format=json).
+conditions).  --json FILE reads a saved run (--benchmark_format=json).  --markdown separates
+the tables and lines by blank lines and lists the ratio lines (scripts/figures.sh writes that
+output into docs/spline.md).  Exits 1 when an SO3 figure misses its goal against basalt.
 """
 
 import argparse
@@ -36,6 +38,18 @@ SE3_GOAL = 2.0  # SE3's value + derivatives + Jacobians within 2x of SO3's, in e
 NO_GOAL = {"residual_ceres"}
 ROWS = ["value", "value_vel_acc", "value_jac", "all", "segment_value_jac", "residual_analytic",
         "residual_tangent", "residual_ceres"]
+# What each row computes: "cached" on a built BSpline (the v_j and their Jacobians computed at
+# construction), "raw" from the K + 1 control points per call.
+LABELS = {
+    "value": "cached: value",
+    "value_vel_acc": "cached: value + vel + acc",
+    "value_jac": "cached: value + control-point Jacobians",
+    "all": "cached: value + vel + acc + all their Jacobians",
+    "segment_value_jac": "raw: value + Jacobians (eval_segment)",
+    "residual_analytic": "raw: residual log(z^-1 x(t)) + Jacobians, analytic",
+    "residual_tangent": "raw: the residual under TangentAutoDiffCost",
+    "residual_ceres": "raw: the residual under ceres::AutoDiffCostFunction",
+}
 
 
 def main():
@@ -43,6 +57,7 @@ def main():
     ap.add_argument("binary", nargs="?")
     ap.add_argument("--json")
     ap.add_argument("--min", action="store_true", help="fastest repetition instead of the median")
+    ap.add_argument("--markdown", action="store_true", help="blank lines between the blocks")
     args, rest = ap.parse_known_args()
     if args.json:
         data = json.load(open(args.json))
@@ -61,9 +76,10 @@ def main():
     pick = min if args.min else statistics.median
     t = {k: pick(v) for k, v in times.items()}
     missed = []
+    gap, item = ("\n", "- ") if args.markdown else ("", "")
     for group in ["SO3", "S3", "SE3"]:
         print(f"\n{group}: time / time({group}/exp) of the same run; basalt: its autodiff "
-              "residual, stored figure in its exp units (not this run)")
+              f"residual, stored figure in its exp units (not this run){gap}")
         print("| figure | K=3 | basalt | K=5 | basalt |")
         print("|---|---|---|---|---|")
         for row in ROWS:
@@ -83,20 +99,21 @@ def main():
                                       f"{ref / GOAL:.1f}")
                 cells.append(f"{units:.1f}{mark}" if units is not None else "-")
                 cells.append(str(ref) if ref is not None else "-")
-            print(f"| {row} | " + " | ".join(cells) + " |")
+            print(f"| {LABELS[row]} | " + " | ".join(cells) + " |")
+        print(gap, end="")
         for k in (3, 5):
             a = t.get(f"{group}/K{k}/residual_analytic")
             j, c = t.get(f"{group}/K{k}/residual_tangent"), t.get(f"{group}/K{k}/residual_ceres")
             if a and j and c:
-                print(f"{group} K={k}: TangentAutoDiffCost / analytic = {j / a:.1f}, "
+                print(f"{item}{group} K={k}: TangentAutoDiffCost / analytic = {j / a:.1f}, "
                       f"AutoDiffCostFunction / analytic = {c / a:.1f}")
     for k in (3, 5):
         so3 = t.get(f"SO3/K{k}/all"), t.get(f"SO3/K{k}/exp")
         se3 = t.get(f"SE3/K{k}/all"), t.get(f"SE3/K{k}/exp")
         if all(so3) and all(se3):
             r = (se3[0] / se3[1]) / (so3[0] / so3[1])
-            print(f"K={k}: SE3 / SO3 cost of value + derivatives + Jacobians, in exp units: {r:.2f}"
-                  f"{'' if r <= SE3_GOAL else f' (goal missed: <= {SE3_GOAL})'}")
+            print(f"{item}K={k}: SE3 / SO3 cost of value + derivatives + Jacobians, in exp units: "
+                  f"{r:.2f}{'' if r <= SE3_GOAL else f' (goal missed: <= {SE3_GOAL})'}")
             if r > SE3_GOAL:
                 missed.append(f"K={k} SE3 / SO3 all: {r:.2f}, goal <= {SE3_GOAL}")
     if missed:
