@@ -244,8 +244,9 @@ class BSpline {
     }
     std::array<Tangent, K + 1> v;
     std::array<DexpInv, K + 1> dinv;
-    deltas(x.data(), v.data(), J ? dinv.data() : nullptr);
-    return evaluate_core(x[0], v.data(), dinv.data(), kUniform, u, dt, vel, acc, nullptr, J);
+    DexpInv* const d = J ? dinv.data() : nullptr;  // read only for the Jacobians
+    deltas(x.data(), v.data(), d);
+    return evaluate_core(x[0], v.data(), d, kUniform, u, dt, vel, acc, nullptr, J);
   }
 
   // The cumulative product x0 exp(b_1 v_1) .. exp(b_K v_K) of one segment and its body-frame
