@@ -101,13 +101,17 @@ using SolveFn = Outcome (*)(const Problem&, const Eigen::VectorXd&);
 enum SolverIndex { kLiekit = 0, kTiny = 1, kCeres = 2, kNumSolvers = 3 };
 constexpr std::array<const char*, kNumSolvers> kSolverNames = {"liekit", "tiny", "ceres"};
 
+// The solvers are instantiated once per parameter count N, the model reaching them as its
+// residuals (nist/lm.hpp); solve<M, solver> is the entry of the problem table.
+template <int N>
+using Residuals = liekit::nist::ModelResiduals<N>;
+
 // ---- liekit ------------------------------------------------------------------------------------
 
-template <class M>
-Outcome solve_liekit(const Problem& p, const Eigen::VectorXd& start) {
-  const auto problem = liekit::nist::dense_problem<M>(p);
-  const auto result =
-      liekit::optim::solve(problem, start, liekit::nist::solver_options(M::NumParams));
+template <int N>
+Outcome solve_liekit(const Problem& p, const Residuals<N>& f, const Eigen::VectorXd& start) {
+  const auto problem = liekit::nist::dense_problem(p, f);
+  const auto result = liekit::optim::solve(problem, start, liekit::nist::solver_options(N));
   Outcome out;
   out.params = result.x;
   out.iterations = result.summary.num_residual_evaluations - 1;
@@ -119,30 +123,23 @@ Outcome solve_liekit(const Problem& p, const Eigen::VectorXd& start) {
 // ---- ceres::TinySolver -------------------------------------------------------------------------
 
 // TinySolver's cost function: all residuals, and the column-major m x n Jacobian when asked.
-template <class M>
+template <int N>
 struct TinyCost {
   using Scalar = double;
-  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = M::NumParams };
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = N };
 
   const Problem* p = nullptr;
+  Residuals<N> f;
   int* trial_evaluations = nullptr;  // counts the calls without a Jacobian
 
   int NumResiduals() const { return static_cast<int>(p->num_observations()); }
 
   bool operator()(const double* b, double* r, double* jacobian) const {
-    const Eigen::Index m = p->num_observations();
     if (jacobian == nullptr) {
       ++*trial_evaluations;
-      for (Eigen::Index i = 0; i < m; ++i) r[i] = liekit::nist::residual<M>(b, *p, i);
-      return true;
-    }
-    using Jet = ceres::Jet<double, M::NumParams>;
-    Jet bj[M::NumParams];
-    for (int k = 0; k < M::NumParams; ++k) bj[k] = Jet(b[k], k);
-    for (Eigen::Index i = 0; i < m; ++i) {
-      const Jet ri = liekit::nist::residual<M>(bj, *p, i);
-      r[i] = ri.a;
-      for (int k = 0; k < M::NumParams; ++k) jacobian[k * m + i] = ri.v[k];
+      f(*p, b, r);
+    } else {
+      f(*p, b, r, jacobian);
     }
     return true;
   }
@@ -165,11 +162,11 @@ const char* tiny_status(typename Solver::Status s) {
   return "?";
 }
 
-template <class M>
-Outcome solve_tiny(const Problem& p, const Eigen::VectorXd& start) {
-  using Solver = ceres::TinySolver<TinyCost<M>>;
+template <int N>
+Outcome solve_tiny(const Problem& p, const Residuals<N>& f, const Eigen::VectorXd& start) {
+  using Solver = ceres::TinySolver<TinyCost<N>>;
   int trials = 0;
-  const TinyCost<M> cost{&p, &trials};
+  const TinyCost<N> cost{&p, f, &trials};
   Solver solver;
   solver.options.function_tolerance = 1e-15;
   solver.options.parameter_tolerance = 1e-15;
@@ -186,14 +183,13 @@ Outcome solve_tiny(const Problem& p, const Eigen::VectorXd& start) {
 
 // ---- ceres::Solve ------------------------------------------------------------------------------
 
-template <class M>
+template <int N>
 struct CeresCost {
   const Problem* p = nullptr;
+  Residuals<N> f;
   template <class T>
   bool operator()(const T* b, T* r) const {
-    for (Eigen::Index i = 0; i < p->num_observations(); ++i) {
-      r[i] = liekit::nist::residual<M>(b, *p, i);
-    }
+    f(*p, b, r);
     return true;
   }
 };
@@ -216,13 +212,12 @@ const ceres::Solver::Options& ceres_options() {
   return options;
 }
 
-template <class M>
-Outcome solve_ceres(const Problem& p, const Eigen::VectorXd& start) {
-  constexpr int N = M::NumParams;
+template <int N>
+Outcome solve_ceres(const Problem& p, const Residuals<N>& f, const Eigen::VectorXd& start) {
   Eigen::VectorXd x = start;
   ceres::Problem problem;  // owns the cost function
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CeresCost<M>, ceres::DYNAMIC, N>(
-                               new CeresCost<M>{&p}, static_cast<int>(p.num_observations())),
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CeresCost<N>, ceres::DYNAMIC, N>(
+                               new CeresCost<N>{&p, f}, static_cast<int>(p.num_observations())),
                            nullptr, x.data());
   ceres::Solver::Summary summary;
   ceres::Solve(ceres_options(), &problem, &summary);
@@ -237,6 +232,18 @@ Outcome solve_ceres(const Problem& p, const Eigen::VectorXd& start) {
   out.status = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " +
                summary.message;
   return out;
+}
+
+template <class M, int Solver>
+Outcome solve(const Problem& p, const Eigen::VectorXd& start) {
+  constexpr Residuals<M::NumParams> f = liekit::nist::model_residuals<M>();
+  if constexpr (Solver == kLiekit) {
+    return solve_liekit(p, f, start);
+  } else if constexpr (Solver == kTiny) {
+    return solve_tiny(p, f, start);
+  } else {
+    return solve_ceres(p, f, start);
+  }
 }
 
 // ---- problems ----------------------------------------------------------------------------------
@@ -342,7 +349,7 @@ bool load(const Args& args, std::vector<Entry>& entries) {
       std::fprintf(stderr, "nist_compare: warning: %s\n", w.c_str());
     liekit::nist::visit_model(name, [&](auto model) {
       using M = decltype(model);
-      e.solve = {&solve_liekit<M>, &solve_tiny<M>, &solve_ceres<M>};
+      e.solve = {&solve<M, kLiekit>, &solve<M, kTiny>, &solve<M, kCeres>};
     });
     entries.push_back(std::move(e));
   }

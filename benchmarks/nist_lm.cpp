@@ -32,12 +32,12 @@ struct Outcome {
   double seconds = 0;
 };
 
-template <class M>
-Outcome solve(const Problem& p, const Eigen::VectorXd& start) {
-  const auto problem = liekit::nist::dense_problem<M>(p);
+template <int N>
+Outcome solve(const Problem& p, const liekit::nist::ModelResiduals<N>& f,
+              const Eigen::VectorXd& start) {
+  const auto problem = liekit::nist::dense_problem(p, f);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto result =
-      liekit::optim::solve(problem, start, liekit::nist::solver_options(M::NumParams));
+  const auto result = liekit::optim::solve(problem, start, liekit::nist::solver_options(N));
   const auto t1 = std::chrono::steady_clock::now();
   return {result.x, result.summary.iterations, std::chrono::duration<double>(t1 - t0).count()};
 }
@@ -65,9 +65,9 @@ int main(int argc, char** argv) {
     for (const std::string& w : p.warnings)
       std::fprintf(stderr, "nist_lm: warning: %s\n", w.c_str());
     liekit::nist::visit_model(p.name, [&](auto model) {
-      using M = decltype(model);
+      const auto f = liekit::nist::model_residuals<decltype(model)>();
       for (std::size_t s = 0; s < p.starts.size(); ++s) {
-        const Outcome out = solve<M>(p, p.starts[s]);
+        const Outcome out = solve(p, f, p.starts[s]);
         const double lre_params = liekit::nist::lre(out.params, p.certified_params);
         const double lre_rss =
             liekit::nist::lre(liekit::nist::rss(p, *described, out.params), p.certified_rss);

@@ -17,11 +17,10 @@ GOAL_MAX times its fastest peer, or the geometric mean above GOAL_GMEAN.
 """
 
 import argparse
-import json
 import math
-import statistics
-import subprocess
 import sys
+
+import bench_json
 
 GROUPS = ["SO2", "SO3", "SE2", "SE3"]
 REFERENCE = {"SO2": "U1", "SO3": "S3"}  # liekit's group with the peers' storage
@@ -30,33 +29,8 @@ OPS = ["exp", "log", "compose", "inverse", "act", "Ad", "dr_exp", "dr_expinv", "
        "act_jac", "rplus", "rplus_jac", "rminus", "rminus_jac"]
 GOAL_MAX = 1.1    # no operation above 1.1x the fastest peer (issue 19, item 8)
 GOAL_GMEAN = 0.7  # geometric mean of liekit / fastest peer at or below 0.7
-UNIT_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
 DEFAULT_RUN = ["--benchmark_repetitions=5", "--benchmark_enable_random_interleaving=true",
                "--benchmark_min_time=0.1"]
-
-
-def load(args):
-    if args.json:
-        with open(args.json, encoding="utf-8") as f:
-            return json.load(f)
-    extra = args.extra or DEFAULT_RUN
-    cmd = [args.bench, "--benchmark_format=json", *extra]
-    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
-    if args.save:
-        with open(args.save, "w", encoding="utf-8") as f:
-            f.write(out)
-    return json.loads(out)
-
-
-def median_times(report, metric):
-    runs = {}
-    for b in report["benchmarks"]:
-        if b.get("run_type") == "aggregate":
-            continue
-        runs.setdefault(b.get("run_name", b["name"]), []).append(
-            b[metric] * UNIT_NS[b.get("time_unit", "ns")])
-    reps = max((len(v) for v in runs.values()), default=0)
-    return {name: statistics.median(ts) for name, ts in runs.items()}, reps
 
 
 def fmt(t):
@@ -74,8 +48,8 @@ def main():
     if not args.bench and not args.json:
         parser.error("give the path to bench_peers (or --json FILE)")
 
-    report = load(args)
-    t, reps = median_times(report, args.time + "_time")
+    report = bench_json.load(args.bench, args.extra or DEFAULT_RUN, args.json, args.save)
+    t, reps = bench_json.times_ns(report, args.time + "_time")
     ctx = report.get("context", {})
     out = [f"Run {ctx.get('date', '?')} on {ctx.get('host_name', '?')}, "
            f"{ctx.get('num_cpus', '?')} CPUs; {args.time} time in ns, median of {reps} "
@@ -114,10 +88,10 @@ def main():
     if args.markdown:
         with open(args.markdown, "w", encoding="utf-8") as f:
             f.write(text + "\n")
-    ok = not above and gmean <= GOAL_GMEAN
-    if not ok:
-        print("peer_ratios.py: goal missed", file=sys.stderr)
-    return 0 if ok else 1
+    missed = [f"above {GOAL_MAX}x: " + ", ".join(above)] if above else []
+    if gmean > GOAL_GMEAN:
+        missed.append(f"geometric mean {gmean:.3f} > {GOAL_GMEAN}")
+    return bench_json.exit_status("peer_ratios.py", missed)
 
 
 if __name__ == "__main__":

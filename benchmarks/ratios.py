@@ -13,46 +13,15 @@ bench_peers (benchmarks/peer_ratios.py).  --json FILE reads a saved run instead 
 """
 
 import argparse
-import json
-import statistics
-import subprocess
 import sys
+
+import bench_json
 
 GROUPS = ["U1", "SO2", "S3", "SO3", "SE2", "SE3"]
 # Row order (bench_core's); operations not listed here follow in the order of the run.
 OPS = ["exp", "log", "compose", "inverse", "act", "Ad", "dr_exp", "dr_expinv", "compose_jac",
        "act_jac", "rplus", "rplus_jac", "rminus", "rminus_jac"]
 BASELINE = "Eigen/quat_product"
-UNIT_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
-
-
-
-def load(args):
-    if args.json:
-        with open(args.json, encoding="utf-8") as f:
-            return json.load(f)
-    cmd = [args.bench, "--benchmark_format=json", *args.extra]
-    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
-    if args.save:
-        with open(args.save, "w", encoding="utf-8") as f:
-            f.write(out)
-    return json.loads(out)
-
-
-def times_ns(report, metric):
-    """Median time in ns of each benchmark: the median aggregate, else of the repetitions."""
-    runs, medians = {}, {}
-    for b in report["benchmarks"]:
-        name = b.get("run_name", b["name"])
-        t = b[metric] * UNIT_NS[b.get("time_unit", "ns")]
-        if b.get("run_type") == "aggregate":
-            if b.get("aggregate_name") == "median":
-                medians[name] = t
-        else:
-            runs.setdefault(name, []).append(t)
-    times = {name: statistics.median(ts) for name, ts in runs.items()}
-    times.update(medians)
-    return times
 
 
 def table(header, rows):
@@ -81,8 +50,8 @@ def main():
     if not args.bench and not args.json:
         parser.error("give the path to bench_core (or --json FILE)")
 
-    report = load(args)
-    times = times_ns(report, args.time + "_time")
+    report = bench_json.load(args.bench, args.extra, args.json, args.save)
+    times, _ = bench_json.times_ns(report, args.time + "_time")
     if BASELINE not in times:
         sys.exit(f"ratios.py: {BASELINE} is not in the run (check --benchmark_filter)")
     base = times[BASELINE]

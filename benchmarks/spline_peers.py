@@ -21,10 +21,9 @@ when a row misses it, naming the rows.
 """
 
 import argparse
-import json
-import statistics
-import subprocess
 import sys
+
+import bench_json
 
 GOAL = 1.3
 FIGURES = [("value", "value"),
@@ -35,7 +34,6 @@ LIBS = [("SO3_raw", "SO3", True), ("S3_raw", "S3", True),
         ("SO3_cached", "SO3", False), ("S3_cached", "S3", False)]
 DEFAULT_RUN = ["--benchmark_repetitions=5", "--benchmark_enable_random_interleaving=true",
                "--benchmark_min_time=0.1"]
-UNIT_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
 
 
 def main():
@@ -45,25 +43,12 @@ def main():
     ap.add_argument("--json", help="read a saved run (--benchmark_format=json)")
     ap.add_argument("--markdown", help="also write the tables to this file")
     args, rest = ap.parse_known_args()
-    if args.json:
-        with open(args.json, encoding="utf-8") as f:
-            report = json.load(f)
-    else:
-        if not args.bench:
-            ap.error("give the path to bench_spline_peers (or --json FILE)")
-        run = rest if any(a.startswith("--benchmark_repetitions") for a in rest) \
-            else DEFAULT_RUN + rest
-        out = subprocess.run([args.bench, "--benchmark_format=json", *run], check=True,
-                             capture_output=True, text=True).stdout
-        report = json.loads(out)
-    times = {}
-    for b in report["benchmarks"]:
-        if b.get("run_type") == "aggregate":
-            continue
-        times.setdefault(b.get("run_name", b["name"]), []).append(
-            b["cpu_time"] * UNIT_NS[b.get("time_unit", "ns")])
-    t = {k: statistics.median(v) for k, v in times.items()}
-    reps = max(len(v) for v in times.values())
+    if not args.json and not args.bench:
+        ap.error("give the path to bench_spline_peers (or --json FILE)")
+    run = rest if any(a.startswith("--benchmark_repetitions") for a in rest) \
+        else DEFAULT_RUN + rest
+    report = bench_json.load(args.bench, run, args.json)
+    t, reps = bench_json.times_ns(report)
     unit = {"SO3": t.get("exp/SO3"), "S3": t.get("exp/S3"), "basalt": t.get("exp/basalt")}
     ctx = report.get("context", {})
     lines = [f"Run {ctx.get('date', '?')}, CPU time in ns (in exp units of the library), median "
@@ -103,10 +88,7 @@ def main():
     if args.markdown:
         with open(args.markdown, "w", encoding="utf-8") as f:
             f.write(text + "\n")
-    if missed:
-        print("spline_peers.py: goal missed: " + "; ".join(missed), file=sys.stderr)
-        return 1
-    return 0
+    return bench_json.exit_status("spline_peers.py", missed)
 
 
 if __name__ == "__main__":

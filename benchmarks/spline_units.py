@@ -20,10 +20,10 @@ output into docs/spline.md).  Exits 1 when an SO3 figure misses its goal against
 """
 
 import argparse
-import json
 import statistics
-import subprocess
 import sys
+
+import bench_json
 
 # basalt-headers' Ceres autodiff of a value residual in exp units (cubic, quintic), SO3, stored
 # (not this run), beside liekit's (TangentAutoDiffCost) and ceres::AutoDiffCostFunction over
@@ -59,22 +59,10 @@ def main():
     ap.add_argument("--min", action="store_true", help="fastest repetition instead of the median")
     ap.add_argument("--markdown", action="store_true", help="blank lines between the blocks")
     args, rest = ap.parse_known_args()
-    if args.json:
-        data = json.load(open(args.json))
-    else:
-        if not args.binary:
-            ap.error("give the bench_spline binary or --json")
-        out = subprocess.run([args.binary, "--benchmark_format=json", *rest], check=True,
-                             capture_output=True, text=True).stdout
-        data = json.loads(out)
-    times = {}
-    for b in data["benchmarks"]:
-        if b.get("run_type") == "aggregate":
-            continue  # recomputed below from the repetitions
-        name = b.get("run_name", b["name"])
-        times.setdefault(name, []).append(b["cpu_time"])
-    pick = min if args.min else statistics.median
-    t = {k: pick(v) for k, v in times.items()}
+    if not args.json and not args.binary:
+        ap.error("give the bench_spline binary or --json")
+    data = bench_json.load(args.binary, rest, args.json)
+    t, _ = bench_json.times_ns(data, pick=min if args.min else statistics.median)
     missed = []
     gap, item = ("\n", "- ") if args.markdown else ("", "")
     for group in ["SO3", "S3", "SE3"]:
@@ -116,10 +104,7 @@ def main():
                   f"{r:.2f}{'' if r <= SE3_GOAL else f' (goal missed: <= {SE3_GOAL})'}")
             if r > SE3_GOAL:
                 missed.append(f"K={k} SE3 / SO3 all: {r:.2f}, goal <= {SE3_GOAL}")
-    if missed:
-        print("spline_units.py: goal missed: " + "; ".join(missed), file=sys.stderr)
-        return 1
-    return 0
+    return bench_json.exit_status("spline_units.py", missed)
 
 
 if __name__ == "__main__":
