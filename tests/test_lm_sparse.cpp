@@ -81,15 +81,24 @@ double max_pose_difference(const std::vector<G>& a, const std::vector<G>& b) {
   return d;
 }
 
+// The sanitizer build (LIEKIT_TEST_LITE) solves 35 poses, the same code paths: the dense solve
+// of 50 takes 17 s there.
+#ifndef LIEKIT_TEST_LITE
+constexpr int kSE3GraphPoses = 50;
+#else
+constexpr int kSE3GraphPoses = 35;
+#endif
+
 TEST(LmSparse, AgreesWithTheDenseSolverOnAnSE3PoseGraph) {
-  const auto g = graph<SE3d>(50);
+  const auto g = graph<SE3d>(kSE3GraphPoses);
   PoseGraph<SE3d> dense(g, true), sparse(g, true);
   const optim::Summary sd = optim::solve_dense(dense.problem, tight_dense());
   const optim::SparseSummary ss = optim::solve_sparse(sparse.problem, tight_sparse());
   ASSERT_TRUE(sd.converged()) << sd.message;
   ASSERT_TRUE(ss.converged()) << ss.message;
-  // Whitened residuals at the minimum: 2 cost ~ chi^2 with m - n degrees of freedom (180 here,
-  // standard deviation 19); [0.5, 2] (m - n) is far outside the spread, far below the start.
+  // Whitened residuals at the minimum: 2 cost ~ chi^2 with m - n degrees of freedom (180 for 50
+  // poses, standard deviation 19; 90 and 13 for 35); [0.5, 2] (m - n) is far outside the spread,
+  // far below the start.
   const double dof = sparse.problem.num_residuals() - sparse.problem.tangent_dim();
   EXPECT_GT(2 * ss.final_cost, 0.5 * dof);
   EXPECT_LT(2 * ss.final_cost, 2.0 * dof);

@@ -214,11 +214,9 @@ INSTANTIATE_TEST_SUITE_P(All, SharedFile,
                          ::testing::Values("input_M3500_g2o.g2o", "intel.g2o", "sphere2500.g2o",
                                            "parking-garage.g2o", "tinyGrid3D.g2o"));
 #else
-// The sanitizer build leaves out parking-garage, its slowest (36 s there): sphere2500 and
-// tinyGrid3D take the same 3D code paths.
-INSTANTIATE_TEST_SUITE_P(All, SharedFile,
-                         ::testing::Values("input_M3500_g2o.g2o", "intel.g2o", "sphere2500.g2o",
-                                           "tinyGrid3D.g2o"));
+// The sanitizer build solves the smallest 2D and 3D files: the others take the same code paths
+// and the most time there (parking-garage 36 s, sphere2500 11 s, M3500 6 s).
+INSTANTIATE_TEST_SUITE_P(All, SharedFile, ::testing::Values("intel.g2o", "tinyGrid3D.g2o"));
 #endif
 
 TEST(PosegraphSolve, LiekitAndCeresReachTheSameCostOnGeneratedGraphs) {
