@@ -141,7 +141,15 @@ struct SE3Kernel {
   template <class X>
   static Vec3 act(const X& x, const Vec3& p, Eigen::Matrix<S, 3, 6>* J_x, Mat3* J_p) {
     if (J_x || J_p) return act_with_jacobians(x, p, J_x, J_p);
-    return detail::quaternion_rotate(x.template tail<4>(), p) + x.template head<3>();
+    // quaternion_rotate's R(q) p = p + w t + u x t, t = 2 u x p, plus the translation, on
+    // scalars: its Vec3 temporaries count as a stack frame that kept GCC 12 from inlining the
+    // caller into a loop (--param large-stack-frame-growth), a call per point.
+    const S ux = x(3), uy = x(4), uz = x(5), w = x(6);
+    const S tx = S(2) * (uy * p(2) - uz * p(1)), ty = S(2) * (uz * p(0) - ux * p(2)),
+            tz = S(2) * (ux * p(1) - uy * p(0));
+    return Vec3(p(0) + w * tx + (uy * tz - uz * ty) + x(0),
+                p(1) + w * ty + (uz * tx - ux * tz) + x(1),
+                p(2) + w * tz + (ux * ty - uy * tx) + x(2));
   }
   template <class X>
   static Vec3 act_with_jacobians(const X& x, const Vec3& p, Eigen::Matrix<S, 3, 6>* J_x,
