@@ -17,6 +17,7 @@
 #include "detail/checks.hpp"
 #include "detail/numerics.hpp"
 #include "detail/planar.hpp"
+#include "detail/simd.hpp"
 #include "lie_group_base.hpp"
 #include "so2.hpp"
 #include "u1.hpp"
@@ -93,6 +94,10 @@ struct SE2Kernel {
   template <class X>
   static Mat3 Ad(const X& x) {  // entry by entry, straight into the result
     Mat3 A;
+    // in 16-byte pairs where SSE2 is there: GCC 12 stores the nine entries one by one
+    if constexpr (detail::packed_doubles_v<X>) {
+      if (detail::se2_ad_to(x.data(), A.data())) return A;
+    }
     A(0, 0) = x(2), A(1, 0) = x(3), A(2, 0) = S(0);
     A(0, 1) = -x(3), A(1, 1) = x(2), A(2, 1) = S(0);
     A(0, 2) = x(1), A(1, 2) = -x(0), A(2, 2) = S(1);
