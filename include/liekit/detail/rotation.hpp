@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <numbers>
 
 #include "numerics.hpp"
 
@@ -130,11 +131,18 @@ LIEKIT_ALWAYS_INLINE Vector3<S> rotation_log(const Matrix3<S>& R, S* half_cot = 
       if (half_cot) *half_cot = S(1);
       return horner(s2, kAsinc) * s;
     }
+    // No division waits for atan: 1 / (1 + c) needs the trace alone and 1 / |s| overlaps
+    // atan.  atan's argument stays in [0, 1], where glibc's is quickest: tan(theta/2) while
+    // c >= 0, cot(theta/2) = (1 + c) / |s| beyond, with theta/2 = pi/2 - atan(cot(theta/2))
+    // (above pi/4 there: no cancellation).  1 ulp more than the quotients.
+    const S inv_1c = S(1) / (S(1) + c);
     const S sn = sqrt(s2);
-    const S u = sn / (S(1) + c);  // tan(theta/2)
-    const S half_theta = atan(u);
-    if (half_cot) *half_cot = half_theta / u;
-    return (S(2) * half_theta / sn) * s;
+    const S inv_sn = S(1) / sn;
+    const bool past_half_pi = c < S(0);  // one atan call, its argument and result selected
+    const S a = atan(past_half_pi ? (S(1) + c) * inv_sn : sn * inv_1c);
+    const S half_theta = past_half_pi ? S(std::numbers::pi / 2) - a : a;
+    if (half_cot) *half_cot = half_theta * (S(1) + c) * inv_sn;
+    return (S(2) * half_theta * inv_sn) * s;
   }
   const S sn = sqrt(s2);
   const S theta = atan2(sn, c);
