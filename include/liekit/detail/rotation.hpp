@@ -111,11 +111,12 @@ LIEKIT_ALWAYS_INLINE Matrix3<S> rotation_q(const Vector3<S>& v, const Vector3<S>
 // made robust), from s = vee(R - R^T)/2 = sin(theta) n and c = (tr R - 1)/2.  While
 // cos(theta) > -0.9 (|s| > 0.43, so s keeps its relative precision to 2.3 eps): the axis from
 // s and the angle from the half-angle tangent, theta = 2 atan(|s| / (1 + c)) (1 + c > 0.1
-// there; glibc's atan costs half its atan2).  Beyond, up to and at pi: the angle from
+// there; glibc's atan costs half its atan2), as pi - 2 atan((1 + c) / |s|) past pi/2 (c < 0),
+// so that atan's argument stays in [0, 1].  Beyond, up to and at pi: the angle from
 // atan2(|s|, c), the axis from the symmetric part (R + R^T)/2 - c I = (1 - c) n n^T.
 // half_cot, when given, receives (theta/2) cot(theta/2) from the same trigonometry (for
-// dr_expinv; 1 where cotc() takes its series): atan(u)/u with u = |s| / (1 + c), beyond
-// (theta/2) |s| / (1 - c); neither cancels.
+// dr_expinv; 1 where cotc() takes its series): (theta/2) (1 + c) / |s| = atan(u)/u with
+// u = |s| / (1 + c), beyond (theta/2) |s| / (1 - c); neither cancels.
 template <class S>
 LIEKIT_ALWAYS_INLINE Vector3<S> rotation_log(const Matrix3<S>& R, S* half_cot = nullptr) {
   using std::atan;
