@@ -12,7 +12,6 @@
 
 #include "detail/checks.hpp"
 #include "detail/planar.hpp"
-#include "detail/simd.hpp"
 #include "lie_group_base.hpp"
 #include "u1.hpp"
 
@@ -60,14 +59,8 @@ struct SO2Kernel {
     return from_complex(Vec2(x(0) * y(0) - x(1) * y(1), x(1) * y(0) + x(0) * y(1)));
   }
   template <class X>
-  static Coeffs inverse(const X& x) {  // the transpose
-    Coeffs c;  // one result object on both paths, so that it is built in place
-    if constexpr (detail::packed_doubles_v<X>) {
-      // GCC's vpermpd for it is slower than AVX's in-lane shuffles (detail/simd.hpp)
-      if (detail::transpose2_to(x.data(), c.data())) return c;
-    }
-    c = Coeffs(x(0), x(2), x(1), x(3));
-    return c;
+  static Coeffs inverse(const X& x) {
+    return Coeffs(x(0), x(2), x(1), x(3));  // the transpose
   }
   static Coeffs exp(const Vec1& theta, Mat1* J) { return from_complex(Complex::exp(theta, J)); }
   template <class X>
