@@ -158,14 +158,19 @@ if(TARGET liekit::ceres AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/posegraph.cpp")
   set(_pg "${CMAKE_CURRENT_BINARY_DIR}/posegraph_smoke_grid.g2o")
   add_test(NAME posegraph_generate
     COMMAND posegraph --generate grid --dim 2 --poses 300 --seed 2 --out "${_pg}")
-  # The summary of the solve checked by a script: costs finite and falling, convergence reported.
+  # The summary of the solve checked by a script: costs finite and falling, convergence reported,
+  # from the default (chordal) start and from the file's (--init file).
   add_test(NAME posegraph_smoke
     COMMAND "${CMAKE_COMMAND}" "-DPOSEGRAPH=$<TARGET_FILE:posegraph>" "-DGRAPH=${_pg}"
             -DMAX_ITERATIONS=20 -P "${CMAKE_CURRENT_SOURCE_DIR}/check_posegraph_summary.cmake")
   set_tests_properties(posegraph_generate PROPERTIES LABELS bench TIMEOUT 120
                        FIXTURES_SETUP posegraph_grid)
-  set_tests_properties(posegraph_smoke PROPERTIES LABELS bench TIMEOUT 120
-                       FIXTURES_REQUIRED posegraph_grid)
+  add_test(NAME posegraph_smoke_file_init
+    COMMAND "${CMAKE_COMMAND}" "-DPOSEGRAPH=$<TARGET_FILE:posegraph>" "-DGRAPH=${_pg}"
+            -DMAX_ITERATIONS=20 -DINIT=file
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/check_posegraph_summary.cmake")
+  set_tests_properties(posegraph_smoke posegraph_smoke_file_init PROPERTIES LABELS bench
+                       TIMEOUT 120 FIXTURES_REQUIRED posegraph_grid)
 endif()
 if(TARGET posegraph)
   # A missing file is an error on stderr and a non-zero exit status.

@@ -1,12 +1,15 @@
 // posegraph: solve a g2o pose graph with liekit's sparse LM or with Ceres, print one JSON line.
 //
 //   posegraph FILE.g2o [--solver liekit|ceres|ceres-example] [--objective liekit|sesync]
-//             [--init file|chordal] [--loss none|huber:D|cauchy:C] [--out OUT.g2o]
+//             [--init chordal|file] [--loss none|huber:D|cauchy:C] [--out OUT.g2o]
 //             [--threads N] [--max-iterations N]
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
 //             [--seed S] [--outliers FRACTION]
 //
 // --threads N is Ceres' num_threads; liekit's CHOLMOD threads follow OMP_NUM_THREADS.
+// --init chordal (the default) starts every solver from the chordal estimate, --init file from
+// the file's VERTEX poses; the problem, its gauge and the start are those of
+// liekit::posegraph::solve (posegraph/solve.hpp), which --solver liekit calls.
 //
 // Objectives (both over the same pose variables):
 //   liekit  0.5 sum_e r_e^T Omega_e r_e,  r_e = log(Z_e^-1 X_i^-1 X_j)  (posegraph/graph.hpp; the
@@ -29,7 +32,7 @@
 // autodiff; residual [p_err; theta_err] in 2D, [p_err; 2 vec(q_err)] in 3D), including their
 // weighting by information.llt().matrixL(), which is only the square root of the information
 // for diagonal matrices (L r instead of L^T r): for the other files it is another objective.
-// It ignores --objective, --loss and --init chordal.
+// It ignores --objective and --loss.
 #include <ceres/autodiff_manifold.h>
 #include <ceres/ceres.h>
 
@@ -51,8 +54,8 @@
 #include "liekit/optim/lm_sparse.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/g2o.hpp"
-#include "liekit/posegraph/initialization.hpp"
 #include "liekit/posegraph/sesync.hpp"
+#include "liekit/posegraph/solve.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 
 namespace {
@@ -62,7 +65,7 @@ namespace optim = liekit::optim;
 using liekit_bench::Example3d;
 
 struct Arguments {
-  std::string file, solver = "liekit", objective = "liekit", init = "file", loss = "none", out;
+  std::string file, solver = "liekit", objective = "liekit", init = "chordal", loss = "none", out;
   std::string generate;
   int threads = 1, max_iterations = 100, dim = 3, poses = 2500;
   unsigned long long seed = 1;
@@ -126,7 +129,7 @@ Arguments parse(int argc, char** argv) {
   }
   if (a.objective != "liekit" && a.objective != "sesync")
     fail("posegraph: --objective liekit|sesync");
-  if (a.init != "file" && a.init != "chordal") fail("posegraph: --init file|chordal");
+  if (a.init != "file" && a.init != "chordal") fail("posegraph: --init chordal|file");
   if (a.threads < 1 || a.max_iterations < 1) fail("posegraph: --threads and --max-iterations >= 1");
   if (a.dim != 2 && a.dim != 3) fail("posegraph: --dim 2|3");
   return a;
@@ -276,67 +279,69 @@ ceres::Solver::Summary solve_like_example(const pg::Graph<G>& graph, std::vector
   return s;
 }
 
+// The library's options for the arguments.
+pg::PoseGraphOptions pose_graph_options(const Arguments& a) {
+  pg::PoseGraphOptions o;
+  o.objective = a.objective == "sesync" ? pg::Objective::Sesync : pg::Objective::Liekit;
+  o.initialization =
+      a.init == "chordal" ? pg::Initialization::Chordal : pg::Initialization::GraphInitial;
+  o.loss = make_loss(a.loss);
+  o.solver.max_iterations = a.max_iterations;
+  return o;
+}
+
+// What the summary line reports of a solver's run.
+struct Outcome {
+  int iterations = 0;
+  std::string termination;
+  bool converged = false;
+};
+
+Outcome outcome_of(const ceres::Solver::Summary& s) {
+  return {static_cast<int>(s.iterations.size()) - 1, s.message,
+          s.termination_type == ceres::CONVERGENCE};
+}
+
+// The Problem of pg::solve handed to Ceres (through optim::to_ceres), from the same start.
+template <class G>
+Outcome solve_with_ceres(const pg::Graph<G>& graph, const pg::PoseGraphOptions& options,
+                         std::vector<G>& x, const Arguments& a) {
+  optim::Problem problem;
+  pg::add_pose_graph(problem, graph, x, options.objective, options.loss);
+  liekit::CeresManifold<G> manifold;
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem cp(po);
+  optim::to_ceres(problem, cp, [&](int) { return &manifold; });
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  o.max_num_iterations = a.max_iterations;
+  o.num_threads = a.threads;
+  ceres::Solver::Summary s;
+  ceres::Solve(o, &cp, &s);
+  return outcome_of(s);
+}
+
 template <class G>
 int run(const Arguments& a) {
   pg::G2oFile<G> file = pg::read_g2o<G>(a.file);
   for (const std::string& w : file.warnings) std::cerr << "warning: " << w << "\n";
   const pg::Graph<G>& graph = file.graph;
+  const pg::PoseGraphOptions options = pose_graph_options(a);
   const double initial_cost = liekit_cost(graph, graph.initial);
   const double initial_sesync = pg::sesync_cost(graph, graph.initial);
   const auto start = std::chrono::steady_clock::now();  // the chordal start counts as solve time
-  std::vector<G> x = a.init == "chordal" ? pg::chordal_initial(graph) : graph.initial;
-
-  optim::Problem problem;
-  std::vector<optim::Var<G>> vars;
-  for (G& xi : x) vars.push_back(problem.add_variable(xi));
-  if (graph.fixed.empty()) {
-    problem.set_constant(vars.front());  // the gauge: pose 0 stays where it starts
+  std::vector<G> x;
+  Outcome outcome;
+  if (a.solver == "liekit") {
+    pg::PoseGraphSolution<G> solution = pg::solve(graph, options);
+    x = std::move(solution.poses);
+    outcome = {solution.summary.iterations, solution.summary.message,
+               optim::converged(solution.summary.termination)};
   } else {
-    for (const int i : graph.fixed) problem.set_constant(vars[static_cast<std::size_t>(i)]);
-  }
-  if (a.objective == "sesync") {
-    pg::add_sesync_residuals(problem, graph, vars);
-  } else {
-    for (const auto& e : graph.edges) {
-      optim::add_relative_pose(problem, vars[static_cast<std::size_t>(e.i)],
-                               vars[static_cast<std::size_t>(e.j)], e.measurement,
-                               e.sqrt_information);
-    }
-  }
-  if (const auto loss = make_loss(a.loss)) {
-    for (int k = 0; k < problem.num_residual_blocks(); ++k) problem.set_loss(k, loss);
-  }
-
-  int iterations = 0;
-  std::string termination;
-  bool converged = false;
-  if (a.solver == "ceres-example") {
-    const auto s = solve_like_example(graph, x, a);
-    iterations = static_cast<int>(s.iterations.size()) - 1;
-    termination = s.message;
-    converged = s.termination_type == ceres::CONVERGENCE;
-  } else if (a.solver == "liekit") {
-    optim::SparseOptions o;
-    o.max_iterations = a.max_iterations;
-    const auto s = optim::solve_sparse(problem, o);
-    iterations = s.iterations;
-    termination = s.message;
-    converged = optim::converged(s.termination);
-  } else {
-    liekit::CeresManifold<G> manifold;
-    ceres::Problem::Options po;
-    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem cp(po);
-    optim::to_ceres(problem, cp, [&](int) { return &manifold; });
-    ceres::Solver::Options o;
-    o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    o.max_num_iterations = a.max_iterations;
-    o.num_threads = a.threads;
-    ceres::Solver::Summary s;
-    ceres::Solve(o, &cp, &s);
-    iterations = static_cast<int>(s.iterations.size()) - 1;
-    termination = s.message;
-    converged = s.termination_type == ceres::CONVERGENCE;
+    x = pg::initial_poses(graph, options.initialization);
+    outcome = a.solver == "ceres" ? solve_with_ceres(graph, options, x, a)
+                                  : outcome_of(solve_like_example(graph, x, a));
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -352,8 +357,9 @@ int run(const Arguments& a) {
       "\"termination\": %s, \"converged\": %s}\n",
       json_string(a.file).c_str(), G::PointDim, graph.num_poses(), graph.edges.size(),
       json_string(a.solver).c_str(), json_string(a.objective).c_str(), json_string(a.init).c_str(),
-      initial_cost, final_cost, initial_sesync, pg::sesync_cost(graph, x), outliers, iterations,
-      seconds, json_string(termination).c_str(), converged ? "true" : "false");
+      initial_cost, final_cost, initial_sesync, pg::sesync_cost(graph, x), outliers,
+      outcome.iterations, seconds, json_string(outcome.termination).c_str(),
+      outcome.converged ? "true" : "false");
   return 0;
 }
 

@@ -6,8 +6,9 @@ up, and by liekit on the SE-Sync objective; each run repeated, the median time k
     python3 benchmarks/posegraph_table.py build/bench/benchmarks/posegraph FILE.g2o... [--reps 5]
         [--runs N] (the first N solvers only) [--init chordal] [--no-header]
 
---init chordal starts the first solvers (those of the files' objective) from the chordal
-estimate, its time included; the labels say "chordal start".
+The solvers start from the files' own initial guess (--init file) unless their label says
+"chordal start"; --init chordal starts the first solvers (those of the files' objective) from
+the chordal estimate too, its time included.
 """
 import argparse
 import json
@@ -52,6 +53,9 @@ def main():
     if a.init == "chordal":
         runs = [(label + ", chordal start", args + ["--init", "chordal"], weighting)
                 for label, args, weighting in runs if "--init" not in args]
+    else:  # the tool's default start is chordal: ask for the files' guess where unsaid
+        runs = [(label, args if "--init" in args else args + ["--init", "file"], weighting)
+                for label, args, weighting in runs]
     if a.header:
         print("| file | solver | weighting | final cost (liekit) | SE-Sync cost | iterations "
               "| time (s) | time / liekit |")

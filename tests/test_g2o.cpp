@@ -121,7 +121,7 @@ TEST(G2oTags, UnknownTagIsAnErrorNamingLineAndTag) {
   expect_all(error_of<SE2d>(text), {"mem.g2o:3:", "'VERTEX_XY'", "skip_unknown_tags"});
 }
 
-TEST(G2oTags, SkippedTagsWarnOncePerTagWithCountAndFirstLine) {
+TEST(G2oTags, SkippedTagsWarnOncePerTagWithCountAndLines) {
   const std::string text = "PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1\n" + vertex3(0) + vertex3(1) +
                            "VERTEX_XY 5 1 2\n" + edge3(0, 1) + "VERTEX_XY 6 1 2\n" + edge2(0, 1) +
                            "VERTEX_XY 7 1 2\n";
@@ -131,9 +131,11 @@ TEST(G2oTags, SkippedTagsWarnOncePerTagWithCountAndFirstLine) {
   EXPECT_EQ(file.graph.num_poses(), 2);
   EXPECT_EQ(file.graph.edges.size(), 1u);
   ASSERT_EQ(file.warnings.size(), 3u);  // one per distinct tag, none silent
-  expect_all(file.warnings[0], {"mem.g2o:1:", "1 line(s)", "'PARAMS_SE3OFFSET'"});
-  expect_all(file.warnings[1], {"mem.g2o:4:", "3 line(s)", "'VERTEX_XY'"});
-  expect_all(file.warnings[2], {"mem.g2o:7:", "1 line(s)", "'EDGE_SE2'"});
+  // a single line is named as the line; several are counted and listed
+  expect_all(file.warnings[0], {"mem.g2o:1:", "skipped 1 line", "'PARAMS_SE3OFFSET'"});
+  expect_all(file.warnings[1], {"mem.g2o: 3 lines with tag 'VERTEX_XY' skipped, lines 4, 6, 8"});
+  EXPECT_FALSE(contains(file.warnings[1], "...")) << file.warnings[1];  // all 3 are listed
+  expect_all(file.warnings[2], {"mem.g2o:7:", "skipped 1 line", "'EDGE_SE2'"});
 }
 
 // ---- fields -------------------------------------------------------------------------------------
@@ -231,6 +233,12 @@ TEST(G2oStructure, VertexWithoutEdgeWarnsAndIsKept) {
   EXPECT_EQ(file.graph.num_poses(), 3);
   ASSERT_EQ(file.warnings.size(), 1u);
   expect_all(file.warnings[0], {"mem.g2o:3:", "VERTEX_SE2 2", "no edge"});
+
+  // several: one warning with the count and their lines, at the first of them
+  const auto many = read<SE2d>(vertex2(0) + vertex2(1) + vertex2(2) + vertex2(3) + edge2(1, 2));
+  EXPECT_EQ(many.graph.num_poses(), 4);
+  ASSERT_EQ(many.warnings.size(), 1u);
+  expect_all(many.warnings[0], {"mem.g2o: 2 VERTEX_SE2 vertices have no edge", "lines 1, 4"});
 }
 
 TEST(G2oStructure, NoVertexLinesTakesPosesFromEdgesAndWarns) {
@@ -306,13 +314,18 @@ TEST(G2oIds, FixOfAnUnknownIdIsAnError) {
              {"mem.g2o:4:", "at least one id after FIX"});
 }
 
-TEST(G2oEdges, RepeatedEdgesAreKeptWithOneWarningPerRepeat) {
-  const auto file = read<SE2d>(vertex2(0) + vertex2(1) + vertex2(2) + edge2(0, 1) + edge2(1, 2) +
-                               edge2(1, 0) + edge2(0, 1));
-  EXPECT_EQ(file.graph.edges.size(), 4u);
-  ASSERT_EQ(file.warnings.size(), 2u);
-  expect_all(file.warnings[0], {"mem.g2o:6:", "EDGE_SE2 1 0", "line 4", "independent"});
-  expect_all(file.warnings[1], {"mem.g2o:7:", "EDGE_SE2 0 1", "line 4"});
+TEST(G2oEdges, RepeatedEdgesAreKeptWithOneWarning) {
+  const std::string vertices = vertex2(0) + vertex2(1) + vertex2(2);
+  const auto once = read<SE2d>(vertices + edge2(0, 1) + edge2(1, 2) + edge2(1, 0));
+  EXPECT_EQ(once.graph.edges.size(), 3u);
+  ASSERT_EQ(once.warnings.size(), 1u);
+  expect_all(once.warnings[0], {"mem.g2o:6:", "EDGE_SE2 1 0", "line 4", "independent"});
+
+  const auto twice = read<SE2d>(vertices + edge2(0, 1) + edge2(1, 2) + edge2(1, 0) + edge2(0, 1));
+  EXPECT_EQ(twice.graph.edges.size(), 4u);
+  ASSERT_EQ(twice.warnings.size(), 1u);
+  expect_all(twice.warnings[0],
+             {"mem.g2o: 2 edges repeat an earlier edge", "independent", "lines 6, 7"});
 }
 
 // ---- quaternions ------------------------------------------------------------------------------
@@ -412,6 +425,34 @@ TEST(G2oInformation, SingularIsRepairedAndAllSubnormalIsRaisedToNormal) {
       1e-15);
   const Eigen::Matrix3d ltl = e.sqrt_information.transpose() * e.sqrt_information;
   EXPECT_LT(relative_difference(ltl, e.information), 1e-14);
+}
+
+// 9 repaired matrices among good ones: one warning at the first, with the count and the first
+// 5 lines; the matrices are repaired all the same.
+TEST(G2oInformation, ManyRepairsWarnOnceWithCountAndFirstLines) {
+  std::string text = vertex2(0) + vertex2(1) + vertex2(2);
+  const std::string indefinite = " 1 2 0 1 0 1";  // eigenvalues -1, 1, 3
+  std::vector<int> repaired_lines;
+  for (int k = 0; k < 12; ++k) {
+    const bool bad = k % 4 != 1;  // lines 4, 6, 7, 8, 10, 11, 12, 14, 15
+    text += edge2(k % 2, 2, bad ? indefinite : kInfo2);
+    if (bad) repaired_lines.push_back(4 + k);
+  }
+  const auto file = read<SE2d>(text);
+  ASSERT_EQ(repaired_lines.size(), 9u);
+  ASSERT_EQ(file.warnings.size(), 2u);  // the repairs, and the repeated edges
+  const std::string& w = file.warnings[0];
+  expect_all(w, {"mem.g2o: 9 information matrices repaired", "not positive definite",
+                 "lines 4, 6, 7, 8, 10, ..."});
+  EXPECT_FALSE(contains(w, "11")) << w;  // only the first 5 lines are listed
+  expect_all(file.warnings[1], {"mem.g2o: 10 edges repeat", "lines 6, 7, 8, 9, 10, ..."});
+  for (const int line : repaired_lines) {
+    const auto& e = file.graph.edges[static_cast<std::size_t>(line - 4)];
+    ASSERT_TRUE(e.information_in_file.has_value()) << line;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(e.information);
+    EXPECT_GT(eig.eigenvalues()(0), 0) << line;
+  }
+  EXPECT_FALSE(file.graph.edges[1].information_in_file.has_value());  // line 5 was good
 }
 
 TEST(G2oInformation, NoPositiveDirectionIsAnError) {

@@ -3,7 +3,7 @@
 // independent plain-Eigen evaluation, the residual block's analytic Jacobians against numerical
 // right derivatives and its Problem cost against sesync_cost; chordal_initial exact on noiseless
 // graphs (up to the anchor), far better rotations than odometry chaining on noisy graphs, a
-// better start for LM, and its errors.
+// better start for LM, and its errors; posegraph::solve (solve.hpp) and its chordal default.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -20,6 +20,7 @@
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/initialization.hpp"
 #include "liekit/posegraph/sesync.hpp"
+#include "liekit/posegraph/solve.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 #include "test_kit.hpp"
 
@@ -455,6 +456,79 @@ TYPED_TEST(PoseGraphInit, ChordalAvoidsOdometryLocalMinimum) {
   // stop at.
   EXPECT_NEAR(s_chordal.final_cost, s_truth.final_cost, 1e-6 * s_truth.final_cost) << costs;
   EXPECT_LE(s_chordal.iterations, s_odo.iterations) << costs;
+}
+
+// ---- posegraph::solve -------------------------------------------------------------------------
+
+pg::Graph<SE3d> torus_graph() {
+  pg::GeneratorOptions o;
+  o.shape = pg::Shape::Torus;
+  o.num_poses = 200;
+  o.poses_per_ring = 20;
+  o.seed = 4;
+  return pg::make_graph<SE3d>(o).graph;
+}
+
+// The defaults start from chordal_initial: with no iteration the poses are its estimate, not
+// the graph's guess; GraphInitial starts from graph.initial; fixed poses keep their values.
+TEST(PosegraphSolveEntry, DefaultStartIsChordal) {
+  const pg::PoseGraphOptions defaults;
+  EXPECT_EQ(defaults.initialization, pg::Initialization::Chordal);
+  EXPECT_EQ(defaults.objective, pg::Objective::Liekit);
+  EXPECT_EQ(defaults.loss, nullptr);
+
+  pg::Graph<SE3d> graph = torus_graph();
+  const std::vector<SE3d> chordal = pg::chordal_initial(graph);
+  // the premise: the graph's guess (odometry) is not the chordal estimate
+  ASSERT_GT(graph.initial.back().rminus(chordal.back()).norm(), 1e-3);
+  pg::PoseGraphOptions none;
+  none.solver.max_iterations = 0;
+  const auto at_start = pg::solve(graph, none);
+  ASSERT_EQ(at_start.poses.size(), chordal.size());
+  for (std::size_t k = 0; k < chordal.size(); ++k) {
+    EXPECT_EQ(at_start.poses[k].coeffs(), chordal[k].coeffs()) << k;
+  }
+  none.initialization = pg::Initialization::GraphInitial;
+  const auto from_graph = pg::solve(graph, none);
+  for (std::size_t k = 0; k < chordal.size(); ++k) {
+    EXPECT_EQ(from_graph.poses[k].coeffs(), graph.initial[k].coeffs()) << k;
+  }
+
+  graph.fixed = {0, 57};
+  const auto fixed = pg::solve(graph);
+  EXPECT_TRUE(fixed.summary.converged()) << fixed.summary.message;
+  EXPECT_EQ(fixed.poses[57].coeffs(), graph.initial[57].coeffs());
+  EXPECT_EQ(fixed.poses[0].coeffs(), graph.initial[0].coeffs());
+}
+
+// solve(graph) with the defaults ends where LM from an explicit chordal start ends, for both
+// objectives: same start, same blocks, same gauge (pose 0), so the same cost to rounding.
+TEST(PosegraphSolveEntry, DefaultsReachTheCostOfAnExplicitChordalStart) {
+  const pg::Graph<SE3d> graph = torus_graph();
+  pg::PoseGraphOptions defaults;
+  defaults.solver.max_iterations = 200;  // as solve_relative's
+  const auto solution = pg::solve(graph, defaults);
+  ASSERT_TRUE(solution.summary.converged()) << solution.summary.message;
+  std::vector<SE3d> x = pg::chordal_initial(graph);
+  const auto s = solve_relative(graph, x);
+  ASSERT_TRUE(s.converged()) << s.message;
+  // identical arithmetic; 1e-12 relative leaves room for rounding only
+  EXPECT_NEAR(solution.summary.final_cost, s.final_cost, 1e-12 * s.final_cost);
+  EXPECT_LT(solution.summary.final_cost, solution.summary.initial_cost);
+
+  pg::PoseGraphOptions sesync = defaults;
+  sesync.objective = pg::Objective::Sesync;
+  const auto solution_sesync = pg::solve(graph, sesync);
+  ASSERT_TRUE(solution_sesync.summary.converged()) << solution_sesync.summary.message;
+  std::vector<SE3d> y = pg::chordal_initial(graph);
+  optim::Problem q;
+  std::vector<optim::Var<SE3d>> v;
+  for (SE3d& yi : y) v.push_back(q.add_variable(yi));
+  q.set_constant(v[0]);
+  pg::add_sesync_residuals(q, graph, v);
+  ASSERT_TRUE(optim::solve_sparse(q, defaults.solver).converged());
+  const double f_explicit = pg::sesync_cost(graph, y);
+  EXPECT_NEAR(pg::sesync_cost(graph, solution_sesync.poses), f_explicit, 1e-12 * f_explicit);
 }
 
 // ---- errors --------------------------------------------------------------------------------

@@ -1,13 +1,16 @@
 // Solving pose graphs: the chi^2 report against closed forms, robust losses against outliers
 // (with the report finding them), liekit's sparse LM and Ceres on the same Problem giving the
-// same answer, and, where the shared data is present, SE-Sync's certified optima (Rosen et al.,
-// IJRR 2019) reached with --objective sesync's residuals.
+// same answer, SE-Sync's weights from a file's own blocks where the reader repairs its matrix,
+// and, where the shared data is present, SE-Sync's certified optima (Rosen et al., IJRR 2019)
+// reached with --objective sesync's residuals.
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -229,6 +232,76 @@ TEST(PosegraphSolve, LiekitAndCeresReachTheSameCostOnGeneratedGraphs) {
   same_cost(pg::make_graph<SE3d>(o).graph, "torus 3D");
   o.shape = pg::Shape::Grid;
   same_cost(pg::make_graph<SE3d>(o).graph, "grid 3D");
+}
+
+// ---- SE-Sync's weights from the file's blocks ------------------------------------------------
+
+// SE-Sync's formulas (sesync.hpp's top) on the blocks of Omega, by explicit inverses.
+template <class G>
+pg::SesyncWeights weights_of_blocks(const typename G::Jacobian& omega) {
+  constexpr int d = G::PointDim, r = G::Dof - d;
+  const Eigen::Matrix<double, d, d> T = omega.template topLeftCorner<d, d>();
+  const Eigen::Matrix<double, r, r> R = omega.template bottomRightCorner<r, r>();
+  const double kappa = d == 2 ? R(0, 0) : 3.0 / (2.0 * R.inverse().trace());
+  return {kappa, d / T.inverse().trace()};
+}
+
+// A file whose edge information has positive-definite translation and rotation blocks but is
+// indefinite through its cross terms: the reader repairs it for liekit's objective (positive
+// definite, L^T L = Omega), SE-Sync's weights and cost are those of the file's blocks.
+// upper: the file's upper triangle; angle: the measured rotation (the poses are the identity).
+template <class G>
+void expect_weights_from_file_blocks(const std::string& text, double angle) {
+  std::istringstream in(text);
+  const auto file = pg::read_g2o<G>(in, "cross.g2o");
+  ASSERT_EQ(file.warnings.size(), 1u);  // the repair
+  const pg::Edge<G>& e = file.graph.edges.at(0);
+  ASSERT_TRUE(e.information_in_file.has_value());
+  const typename G::Jacobian& omega_file = *e.information_in_file;
+  // the premise: the file's matrix is indefinite, its blocks are not
+  using Solver = Eigen::SelfAdjointEigenSolver<typename G::Jacobian>;
+  ASSERT_LT(Solver(omega_file).eigenvalues()(0), -1.0);
+  const pg::SesyncWeights expected = weights_of_blocks<G>(omega_file);
+  ASSERT_GT(expected.kappa, 0);
+  ASSERT_GT(expected.tau, 0);
+
+  // the repaired matrix: positive definite, its square root exact (a few eps of |Omega|)
+  EXPECT_GT(Solver(e.information).eigenvalues()(0), 0);
+  const typename G::Jacobian ltl = e.sqrt_information.transpose() * e.sqrt_information;
+  EXPECT_LT((ltl - e.information).norm(), 1e-13 * e.information.norm());
+
+  // 3x3 inverses of well-conditioned blocks (condition < 10) agree to a few eps
+  const pg::SesyncWeights w = pg::sesync_weights(e);
+  EXPECT_NEAR(w.kappa, expected.kappa, 1e-13 * expected.kappa);
+  EXPECT_NEAR(w.tau, expected.tau, 1e-13 * expected.tau);
+  // the repaired blocks give other weights (measured: 15 % off in SE2, 1.5x and 2.3x in SE3)
+  const pg::SesyncWeights repaired = weights_of_blocks<G>(e.information);
+  EXPECT_GT(std::abs(repaired.kappa - expected.kappa) + std::abs(repaired.tau - expected.tau),
+            0.1 * (expected.kappa + expected.tau));
+
+  // f at the identity poses, t_ij = (1, 0, 0): tau |t_ij|^2 + kappa |I - R_ij|_F^2, and
+  // |I - R(a)|_F^2 = 4 (1 - cos a) in 2D and for a turn about one axis in 3D
+  const double f = pg::sesync_cost(file.graph, file.graph.initial);
+  const double f_expected = expected.tau + expected.kappa * 4 * (1 - std::cos(angle));
+  EXPECT_NEAR(f, f_expected, 1e-13 * f_expected);
+}
+
+TEST(SesyncWeights, FromTheFileBlocksWhenTheReaderRepairsSE2) {
+  // translation block [[2, 0.5], [0.5, 3]], rotation 5, cross terms (4, 4): Schur complement
+  // 5 - 64 / 5.75 < 0
+  expect_weights_from_file_blocks<SE2d>(
+      "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 0 0 0\nEDGE_SE2 0 1 1 0 0.3 2 0.5 4 3 4 5\n", 0.3);
+}
+
+TEST(SesyncWeights, FromTheFileBlocksWhenTheReaderRepairsSE3) {
+  // translation block [[2, 0.5, 0], [0.5, 3, 0], [0, 0, 4]], rotation [[5, 1, 0], [1, 6, 0],
+  // [0, 0, 7]], cross block 10 I: its Schur complement R - 100 T^-1 is negative definite
+  std::ostringstream s;
+  s.precision(17);
+  s << "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 0 0 0 0 0 0 1\n"
+    << "EDGE_SE3:QUAT 0 1 1 0 0 0 0 " << std::sin(0.2) << ' ' << std::cos(0.2)
+    << " 2 0.5 0 10 0 0 3 0 0 10 0 4 0 0 10 5 1 0 6 0 7\n";
+  expect_weights_from_file_blocks<SE3d>(s.str(), 0.4);
 }
 
 // SE-Sync's certified optima, to the 4 digits the paper prints (../shared/data/posegraph).

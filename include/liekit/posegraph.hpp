@@ -7,6 +7,7 @@
 //   posegraph/spanning_tree.hpp   an initial guess along a spanning tree of the measurements
 //   posegraph/initialization.hpp  the chordal initialization (rotations, then translations)
 //   posegraph/sesync.hpp          the SE-Sync objective and its residual blocks
+//   posegraph/solve.hpp           solve(graph, options): chordal start, objective, sparse LM
 //   posegraph/report.hpp          costs and the chi^2 outlier report
 //   posegraph/factors.hpp         the stereo landmark factor
 //   posegraph/fixed_lag.hpp       a fixed-lag smoother with marginal priors
@@ -19,5 +20,6 @@
 #include "posegraph/initialization.hpp"
 #include "posegraph/report.hpp"
 #include "posegraph/sesync.hpp"
+#include "posegraph/solve.hpp"
 #include "posegraph/spanning_tree.hpp"
 #include "posegraph/synthetic.hpp"

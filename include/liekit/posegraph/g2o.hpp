@@ -22,8 +22,8 @@
 //    by any run of spaces and tabs; CRLF line ends are accepted.
 //  - A tag of the other dimension (EDGE_SE2 in a 3D read) or an unknown tag (VERTEX_XY,
 //    PARAMS_SE3OFFSET, ...) is a G2oError naming the line and the tag.  With
-//    G2oReadOptions::skip_unknown_tags such lines are skipped, with one warning per distinct
-//    tag giving its count and first line (never silently).
+//    G2oReadOptions::skip_unknown_tags such lines are skipped, with a warning per distinct tag
+//    (never silently; see the last rule for its form).
 //  - Wrong field count, a non-numeric token, a non-finite value, an id that is not a
 //    non-negative integer: G2oError naming the line, the field (index from 1, the tag being
 //    field 1, and name) and the token.  Numbers are read in the C locale (std::from_chars,
@@ -44,7 +44,7 @@
 //    (chordal_initial and benchmarks/posegraph keep pose 0, or the first fixed pose, where the
 //    file has it).  Only without VERTEX lines does pose 0 start at the identity (above).
 //  - Repeated edges (the same unordered pair of ids, in either direction) are all kept as
-//    independent measurements, with one warning per repeat naming its line and the first one.
+//    independent measurements, with a warning (a single repeat names its line and the first).
 //  - Quaternions (vertices and edges) are normalised when | |q| - 1 | <=
 //    quaternion_tolerance, else G2oError; a zero or non-finite one is always an error.
 //  - The information matrix is made symmetric from its upper triangle and eigen-decomposed,
@@ -52,14 +52,20 @@
 //    is used as read, however badly conditioned (parking-garage has eigenvalues near 1e-9: no
 //    warning).  Otherwise (an indefinite or singular matrix, or one whose eigenvalues are all
 //    subnormal) each eigenvalue below floor = max(eigenvalue_floor * lambda_max, DBL_MIN) is
-//    raised to floor and Omega rebuilt from them, with a warning naming the line, the smallest
-//    eigenvalue and the repair; lambda_max <= 0 (no positive direction at all) is a G2oError.
-//    Edge::information holds the matrix used, Edge::sqrt_information = diag(lambda)^1/2 U^T,
-//    so that L^T L = Omega to rounding even for nearly singular Omega (no Cholesky pivots).
+//    raised to floor and Omega rebuilt from them, with a warning (a single repair names the
+//    line, the smallest eigenvalue and the floor); lambda_max <= 0 (no positive direction at
+//    all) is a G2oError.  Edge::information holds the matrix used, Edge::sqrt_information =
+//    diag(lambda)^1/2 U^T, so that L^T L = Omega to rounding even for nearly singular Omega (no
+//    Cholesky pivots).  A repaired edge keeps the file's matrix, symmetrized from its upper
+//    triangle, in Edge::information_in_file: SE-Sync's weights read its blocks (sesync.hpp).
 //  - Nothing half-read is returned: the reader builds everything locally and returns only a
 //    complete result.  Errors are G2oError("<file>:<line>: <what was expected>, got '<token or
 //    line>'"); errors about the whole file read "<file>: (whole file) ...".  Warnings read
 //    "<file>:<line>: ..." ("<file>: (whole file) ..." when about the whole file), in line order.
+//    A kind of warning that occurs on more than one line (repairs, repeated edges, vertices
+//    without an edge, skipped lines of one tag) is one warning at its first line, with the count
+//    and the first 5 lines: "<file>: 9021 information matrices repaired (...), lines 12, 13,
+//    17, 20, 31, ...".
 //
 // Writing: values with 17 significant digits (max_digits10, so doubles read back exactly) in
 // the C locale, quaternions with qw >= 0, the information as its upper triangle, one FIX line
@@ -83,6 +89,7 @@
 #include <limits>
 #include <locale>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <random>
 #include <sstream>
@@ -320,12 +327,59 @@ inline std::uint64_t pair_key(int a, int b) {
          static_cast<std::uint32_t>(b);
 }
 
-// Information matrix and its square root from the upper triangle, with the repair rule of the
-// header comment; a repair adds a warning.
+// (line, message) of the warnings of a read; line 0 is about the whole file.
+using Warnings = std::vector<std::pair<int, std::string>>;
+
+// One kind of warning that may occur on many lines: a single occurrence keeps its own message
+// ("<file>:<line>: ..."), more become one "<file>: <count> <what>, lines a, b, ..." listing the
+// first kListedLines, so a file with thousands of them reads in one line.
+class RepeatedWarning {
+ public:
+  static constexpr std::size_t kListedLines = 5;
+
+  explicit RepeatedWarning(std::string what) : what_(std::move(what)) {}
+
+  // message() builds the occurrence's own message; it is called for the first one only.
+  template <class Message>
+  void add(int line, Message&& message) {
+    if (count_++ == 0) first_message_ = std::forward<Message>(message)();
+    if (lines_.size() < kListedLines) lines_.push_back(line);
+  }
+
+  void report(const std::string& file, Warnings& out) const {
+    if (count_ == 0) return;
+    if (count_ == 1) {
+      out.emplace_back(lines_.front(), first_message_);
+      return;
+    }
+    std::string s = file + ": " + std::to_string(count_) + " " + what_ + ", lines ";
+    for (std::size_t k = 0; k < lines_.size(); ++k) {
+      s += (k == 0 ? "" : ", ") + std::to_string(lines_[k]);
+    }
+    if (count_ > lines_.size()) s += ", ...";
+    out.emplace_back(lines_.front(), std::move(s));
+  }
+
+ private:
+  std::string what_;
+  std::size_t count_ = 0;
+  std::vector<int> lines_;  // the first kListedLines
+  std::string first_message_;
+};
+
+// An edge's information as the reader keeps it (graph.hpp): the matrix used, its square root,
+// and the file's own matrix when it had to be repaired.
 template <class G>
-std::pair<typename G::Jacobian, typename G::Jacobian> information_from_upper(
-    const LineContext& ctx, const double* upper, const G2oReadOptions& options,
-    std::vector<std::pair<int, std::string>>& warnings) {
+struct ReadInformation {
+  typename G::Jacobian information, sqrt_information;
+  std::optional<typename G::Jacobian> in_file;
+};
+
+// Information matrix and its square root from the upper triangle, with the repair rule of the
+// header comment; a repair is added to repairs.
+template <class G>
+ReadInformation<G> information_from_upper(const LineContext& ctx, const double* upper,
+                                          const G2oReadOptions& options, RepeatedWarning& repairs) {
   using Matrix = typename G::Jacobian;
   constexpr int n = G::Dof;
   Matrix info;
@@ -343,7 +397,7 @@ std::pair<typename G::Jacobian, typename G::Jacobian> information_from_upper(
   constexpr double kNormal = std::numeric_limits<double>::min();
   const double lambda_min = lambda(0), lambda_max = lambda(n - 1);
   if (lambda_min >= kNormal) {
-    return {info, lambda.cwiseSqrt().asDiagonal() * U.transpose()};
+    return {info, lambda.cwiseSqrt().asDiagonal() * U.transpose(), std::nullopt};
   }
   if (!(lambda_max > 0)) {
     ctx.fail("expected an information matrix with a positive direction (largest eigenvalue " +
@@ -354,17 +408,14 @@ std::pair<typename G::Jacobian, typename G::Jacobian> information_from_upper(
   const Eigen::Matrix<double, n, 1> repaired = lambda.cwiseMax(floor);
   Matrix rebuilt = U * repaired.asDiagonal() * U.transpose();
   rebuilt = (0.5 * (rebuilt + rebuilt.transpose())).eval();
-  warnings.emplace_back(ctx.line, at(ctx.file, ctx.line) +
-                                      "the information matrix is not positive definite " +
-                                      "(smallest eigenvalue " + to_text(lambda_min) + ", largest " +
-                                      to_text(lambda_max) + "): eigenvalues below " +
-                                      to_text(floor) + " were raised to " + to_text(floor) +
-                                      " = max(eigenvalue_floor * largest, DBL_MIN)");
-  return {rebuilt, repaired.cwiseSqrt().asDiagonal() * U.transpose()};
+  repairs.add(ctx.line, [&] {
+    return at(ctx.file, ctx.line) + "the information matrix is not positive definite " +
+           "(smallest eigenvalue " + to_text(lambda_min) + ", largest " + to_text(lambda_max) +
+           "): eigenvalues below " + to_text(floor) + " were raised to " + to_text(floor) +
+           " = max(eigenvalue_floor * largest, DBL_MIN)";
+  });
+  return {rebuilt, repaired.cwiseSqrt().asDiagonal() * U.transpose(), info};
 }
-
-// (line, message) of the warnings of a read; line 0 is about the whole file.
-using Warnings = std::vector<std::pair<int, std::string>>;
 
 // What the lines of a file say, before the ids become pose indices.
 template <class G>
@@ -377,7 +428,7 @@ struct G2oRecords {
   struct Edge {
     int id_i, id_j;
     G measurement;
-    typename G::Jacobian information, sqrt_information;
+    ReadInformation<G> information;
     int line;
   };
   std::vector<Vertex> vertices;
@@ -427,13 +478,11 @@ class RecordReader {
     }
   }
 
-  // The records, with the warnings about skipped tags; G2oError for a file without edges.
+  // The records, with the warnings of the lines read; G2oError for a file without edges.
   G2oRecords<G> finish() && {
-    for (const auto& [tag, s] : skipped_) {
-      records_.warnings.emplace_back(
-          s.first_line, at(name_, s.first_line) + "skipped " + std::to_string(s.count) +
-                            " line(s) with tag '" + tag + "' (first on this line)");
-    }
+    for (const auto& [tag, skipped] : skipped_) skipped.report(name_, records_.warnings);
+    repairs_.report(name_, records_.warnings);
+    repeats_.report(name_, records_.warnings);
     if (records_.edges.empty()) {
       throw G2oError(name_ + std::string(kWholeFile) + " expected at least one " +
                      std::string(F::edge_tag) + " line, got none");
@@ -442,11 +491,6 @@ class RecordReader {
   }
 
  private:
-  struct Skipped {
-    int count = 0;
-    int first_line = 0;
-  };
-
   void read_vertex(const LineContext& ctx) {
     ctx.expect_fields(2 + kPose, vertex_layout_);
     const int id = ctx.id(1);
@@ -468,21 +512,22 @@ class RecordReader {
     }
     for (std::size_t k = 0; k < kPose + kInfo; ++k) values_[k] = ctx.number(3 + k);
     const G z = F::pose(ctx, values_.data(), 3, options_);
-    auto [information, sqrt_information] =
-        information_from_upper<G>(ctx, values_.data() + kPose, options_, records_.warnings);
+    ReadInformation<G> information =
+        information_from_upper<G>(ctx, values_.data() + kPose, options_, repairs_);
     warn_if_repeated(ctx, id_i, id_j);
-    records_.edges.push_back({id_i, id_j, z, information, sqrt_information, ctx.line});
+    records_.edges.push_back({id_i, id_j, z, std::move(information), ctx.line});
   }
 
   // Repeated edges are kept as independent measurements, with a warning naming the first one.
   void warn_if_repeated(const LineContext& ctx, int id_i, int id_j) {
-    const auto [it, inserted] = edge_line_.emplace(pair_key(id_i, id_j), ctx.line);
-    if (inserted) return;
-    records_.warnings.emplace_back(ctx.line, at(name_, ctx.line) + std::string(F::edge_tag) + " " +
-                                                 std::to_string(id_i) + " " + std::to_string(id_j) +
-                                                 " repeats the edge between these poses of line " +
-                                                 std::to_string(it->second) +
-                                                 "; both are kept as independent measurements");
+    const auto found = edge_line_.emplace(pair_key(id_i, id_j), ctx.line);
+    if (found.second) return;
+    const int first_line = found.first->second;
+    repeats_.add(ctx.line, [&] {
+      return at(name_, ctx.line) + std::string(F::edge_tag) + " " + std::to_string(id_i) + " " +
+             std::to_string(id_j) + " repeats the edge between these poses of line " +
+             std::to_string(first_line) + "; both are kept as independent measurements";
+    });
   }
 
   void read_fix(const LineContext& ctx) {
@@ -501,8 +546,12 @@ class RecordReader {
                      (other ? " (a tag of the other dimension)"
                             : " (unknown; G2oReadOptions::skip_unknown_tags skips it)"));
     }
-    Skipped& s = skipped_[std::string(tag)];
-    if (s.count++ == 0) s.first_line = line;
+    const std::string key(tag);
+    auto it = skipped_.find(key);
+    if (it == skipped_.end()) {
+      it = skipped_.emplace(key, RepeatedWarning("lines with tag '" + key + "' skipped")).first;
+    }
+    it->second.add(line, [&] { return at(name_, line) + "skipped 1 line with tag '" + key + "'"; });
   }
 
   const std::string& name_;
@@ -513,7 +562,13 @@ class RecordReader {
   std::array<double, kPose + kInfo> values_{};
   std::unordered_map<int, int> vertex_line_;          // id -> line of its VERTEX
   std::unordered_map<std::uint64_t, int> edge_line_;  // unordered id pair -> first line
-  std::map<std::string, Skipped> skipped_;            // tag -> count, first line
+  std::map<std::string, RepeatedWarning> skipped_;    // one per tag
+  RepeatedWarning repairs_{
+      "information matrices repaired (not positive definite: eigenvalues raised to "
+      "max(eigenvalue_floor * largest, DBL_MIN))"};
+  RepeatedWarning repeats_{
+      "edges repeat an earlier edge between the same poses (all kept as independent "
+      "measurements)"};
   G2oRecords<G> records_;
 };
 
@@ -577,7 +632,8 @@ std::vector<char> add_edges(const G2oRecords<G>& records,
     }
     has_edge[static_cast<std::size_t>(i->second)] = 1;
     has_edge[static_cast<std::size_t>(j->second)] = 1;
-    graph.edges.push_back({i->second, j->second, e.measurement, e.sqrt_information, e.information});
+    graph.edges.push_back({i->second, j->second, e.measurement, e.information.sqrt_information,
+                           e.information.information, e.information.in_file});
   }
   return has_edge;
 }
@@ -598,22 +654,26 @@ void add_fixed(const G2oRecords<G>& records, const std::unordered_map<int, int>&
   graph.fixed.erase(std::unique(graph.fixed.begin(), graph.fixed.end()), graph.fixed.end());
 }
 
-// graph.initial from the VERTEX lines (a warning for each vertex without an edge), or, without
+// graph.initial from the VERTEX lines (a warning about the vertices without an edge), or, without
 // them, along a spanning tree of the measurements (with a warning saying so).
 template <class G>
 void add_initial(G2oRecords<G>& records, const std::vector<char>& has_edge, int num_poses,
                  const std::string& name, Graph<G>& graph) {
   constexpr std::string_view tag = Format<G>::vertex_tag;
   if (!records.vertices.empty()) {
+    RepeatedWarning unconstrained(std::string(tag) +
+                                  " vertices have no edge (their poses are unconstrained)");
     graph.initial.reserve(records.vertices.size());
     for (std::size_t k = 0; k < records.vertices.size(); ++k) {
       const auto& v = records.vertices[k];
       graph.initial.push_back(v.pose);
       if (has_edge[k]) continue;
-      records.warnings.emplace_back(v.line, at(name, v.line) + std::string(tag) + " " +
-                                                std::to_string(v.id) +
-                                                " has no edge: its pose is unconstrained");
+      unconstrained.add(v.line, [&] {
+        return at(name, v.line) + std::string(tag) + " " + std::to_string(v.id) +
+               " has no edge: its pose is unconstrained";
+      });
     }
+    unconstrained.report(name, records.warnings);
     return;
   }
   int components = 0;

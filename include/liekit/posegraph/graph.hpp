@@ -2,8 +2,14 @@
 // measuring Z_ij ~ X_i^-1 X_j.  The residual of an edge is r = log(Z_ij^-1 X_i^-1 X_j) in
 // liekit's tangent order [translation; rotation], weighted by the information matrix Omega:
 // cost 0.5 r^T Omega r = 0.5 |L r|^2 with L = sqrt_information (L^T L = Omega).
+//
+// A file's matrix that is not positive definite is repaired by the reader (g2o.hpp): then
+// information is the repaired matrix, the one liekit's objective uses, and information_in_file
+// keeps the matrix as the file wrote it, whose translation and rotation blocks SE-Sync's weights
+// read (sesync.hpp).  It is empty when information is the file's own or was generated.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "../lie_group_base.hpp"
@@ -16,6 +22,7 @@ struct Edge {
   G measurement;
   typename G::Jacobian sqrt_information;  // L, with L^T L = information
   typename G::Jacobian information;       // Omega, as read or generated (after any repair)
+  std::optional<typename G::Jacobian> information_in_file{};  // the file's matrix, if repaired
 };
 
 template <LieGroupType G>

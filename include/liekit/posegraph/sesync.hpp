@@ -12,6 +12,13 @@
 //   kappa = Omega_rr                          d = 2 (the 1x1 rotation information)
 //   kappa = 3 / (2 trace(Omega_rr^-1))        d = 3
 //
+// SE-Sync reads these blocks from the file as written, so each weight reads the block of
+// Edge::information_in_file when the g2o reader repaired the matrix (graph.hpp): a matrix
+// indefinite only through its cross terms Omega_tr keeps SE-Sync's weights, and so SE-Sync's
+// objective and its certified optimum.  A block of the file that is itself not positive definite
+// (SE-Sync's formula would give a weight <= 0 or infinite) is read from the repaired
+// Edge::information instead, about which the reader has warned.
+//
 // SesyncRelative is f's residual block for optim::Problem on (X_i, X_j), d^2 + d entries:
 //
 //   r = [ sqrt(2 kappa) vec(R_i R_ij - R_j) ;  sqrt(2 tau) (t_i + R_i t_ij - t_j) ]
@@ -34,6 +41,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <type_traits>
 #include <vector>
 
@@ -81,38 +89,61 @@ Rotation<G> generator(int k) {
   return G::hat(e).template topLeftCorner<G::PointDim, G::PointDim>();
 }
 
-// trace(A^-1) for a symmetric positive-definite A; throws naming the block when A is not.
+// trace(A^-1) for a symmetric positive-definite A; nothing when A is not.
 template <class Derived>
-double trace_of_inverse(const Eigen::MatrixBase<Derived>& A, const char* where, const char* what) {
+std::optional<double> trace_of_inverse(const Eigen::MatrixBase<Derived>& A) {
   using Mat = typename Derived::PlainObject;
   const Mat sym = 0.5 * (A + A.transpose());
   const Eigen::LLT<Mat> llt(sym);
-  liekit::detail::require(sym.allFinite() && llt.info() == Eigen::Success, where, what,
-                          " of the information matrix is not positive definite");
+  if (!sym.allFinite() || llt.info() != Eigen::Success) return std::nullopt;
   const Mat inv = llt.solve(Mat::Identity());
   return inv.trace();
+}
+
+// trace(B^-1) of the block B = block(Omega) a weight reads: the file's Omega when it is kept
+// and its block is positive definite, else Edge::information (see the top of the file); throws
+// naming the block when that one is not positive definite either.
+template <class G, class Block>
+double block_trace_of_inverse(const Edge<G>& e, const Block& block, const char* where,
+                              const char* what) {
+  if (e.information_in_file) {
+    if (const std::optional<double> t = trace_of_inverse(block(*e.information_in_file))) return *t;
+  }
+  const std::optional<double> t = trace_of_inverse(block(e.information));
+  liekit::detail::require(t.has_value(), where, what,
+                          " of the information matrix is not positive definite");
+  return *t;
 }
 
 // tau = d / trace(Omega_tt^-1).
 template <class G>
 double tau_of(const Edge<G>& e, const char* where) {
   constexpr int d = G::PointDim;
-  return d / trace_of_inverse(e.information.template topLeftCorner<d, d>(), where,
-                              "the translation block");
+  const auto block = [](const typename G::Jacobian& omega) {
+    return omega.template topLeftCorner<d, d>();
+  };
+  return d / block_trace_of_inverse(e, block, where, "the translation block");
 }
 
 // kappa = Omega_rr (d = 2) or 3 / (2 trace(Omega_rr^-1)) (d = 3).
 template <class G>
 double kappa_of(const Edge<G>& e, const char* where) {
-  constexpr int d = G::PointDim, r = G::Dof - d;
+  constexpr int d = G::PointDim;
   if constexpr (d == 2) {
+    const auto positive = [](double k) { return std::isfinite(k) && k > 0; };
+    if (e.information_in_file && positive((*e.information_in_file)(d, d))) {
+      return (*e.information_in_file)(d, d);
+    }
     const double k = e.information(d, d);
-    liekit::detail::require(std::isfinite(k) && k > 0, where,
+    liekit::detail::require(positive(k), where,
                             "the rotation information of an edge is not positive");
     return k;
   } else {
-    return 3.0 / (2.0 * trace_of_inverse(e.information.template bottomRightCorner<r, r>(), where,
-                                         "the rotation block"));
+    constexpr int r = G::Dof - d;
+    const auto block = [](const typename G::Jacobian& omega) {
+      return omega.template bottomRightCorner<r, r>();
+    };
+    return 3.0 / (2.0 * block_trace_of_inverse(e, block, where, "the rotation block"));
   }
 }
 
@@ -124,8 +155,9 @@ void check_edge(const Edge<G>& e, int n, const char* where) {
 
 }  // namespace detail
 
-// SE-Sync's weights of an edge from its information matrix (see the top of the file); throws
-// std::invalid_argument when a block it inverts is not positive definite.
+// SE-Sync's weights of an edge from its information matrix, the file's own where the reader
+// repaired it (see the top of the file); throws std::invalid_argument when a block it inverts
+// is not positive definite.
 template <LieGroupType G>
 SesyncWeights sesync_weights(const Edge<G>& edge) {
   static_assert(detail::is_rigid_motion<G>(), "sesync_weights needs SE2d or SE3d");
