@@ -62,6 +62,11 @@ bool read_and_check(const std::string& text) {
     if ((LtL - e.information).template lpNorm<Eigen::Infinity>() > 1e-9 * scale) {
       bug("sqrt_information does not square back");
     }
+    // The file's own matrix is kept exactly when it was repaired: finite, symmetric as read.
+    if (e.information_in_file && (!e.information_in_file->allFinite() ||
+                                  *e.information_in_file != e.information_in_file->transpose())) {
+      bug("information_in_file is not finite or not symmetric");
+    }
   }
   return true;
 }
