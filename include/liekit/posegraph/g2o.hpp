@@ -68,9 +68,10 @@
 //    17, 20, 31, ...".
 //
 // Writing: values with 17 significant digits (max_digits10, so doubles read back exactly) in
-// the C locale, quaternions with qw >= 0, the information as its upper triangle, one FIX line
-// listing graph.fixed, vertex ids graph.id(index).  The path overload writes a temporary file
-// next to the target and renames it over the target, so a failed write loses nothing.
+// the C locale, quaternions with qw >= 0, the information as its upper triangle (Edge::
+// information, so a repaired matrix is written repaired), one FIX line listing graph.fixed,
+// vertex ids graph.id(index).  The path overload writes a temporary file next to the target and
+// renames it over the target, so a failed write loses nothing.
 #pragma once
 
 #include <Eigen/Eigenvalues>
