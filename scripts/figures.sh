@@ -3,8 +3,8 @@
 #
 #   scripts/figures.sh [section ...]     (no section: all of them, in this order)
 #
-# Sections: core peers ceres nist sparse posegraph spline spline-peers attitude ode control coverage
-# images.
+# Sections: core peers ceres nist sparse posegraph gtsam spline spline-peers attitude ode control
+# coverage images.
 # Benchmarks build in build/figures (Release, tests off) and run on core 1 when there are two
 # or more; coverage builds by its preset (scripts/coverage.sh, build/coverage); images runs
 # scripts/plot.py (python3-matplotlib).  Each block <!-- figures:NAME --> ... <!-- /figures:NAME -->
@@ -15,6 +15,7 @@
 # has its table written; the script then exits 1 naming the sections that missed.
 # FIGURES_NO_BUILD=1 uses the programs already in build/figures (no configure, no build).
 # FIGURES_LARGE=1 adds the 100 000-pose graphs to the posegraph section (about 15 minutes).
+# FIGURES_GTSAM_PYTHON=V/bin/python (a Python that imports gtsam) enables the gtsam section.
 set -uo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -23,7 +24,7 @@ build=build/figures
 bin=$build/benchmarks
 out=$build/out
 py=${PYTHON:-python3}
-all=(core peers ceres nist sparse posegraph spline spline-peers attitude ode control coverage images)
+all=(core peers ceres nist sparse posegraph gtsam spline spline-peers attitude ode control coverage images)
 docs=(README.md docs/*.md docs/groups/*.md)
 peers=../shared/peers
 data=../shared/data
@@ -148,6 +149,21 @@ section_posegraph() {
       benchmarks/posegraph_table.py "$bin/posegraph" "$graphs/manhattan_100000.g2o" --reps 1 \
       --runs 2 --init chordal
   fi
+}
+
+# GTSAM from PyPI in a virtual environment (python3 -m venv V && V/bin/pip install gtsam), named
+# by FIGURES_GTSAM_PYTHON=V/bin/python; skipped without it.
+section_gtsam() {
+  local gtsam_py=${FIGURES_GTSAM_PYTHON:-}
+  if [ -z "$gtsam_py" ] || ! "$gtsam_py" -c 'import gtsam' 2>/dev/null; then
+    skip gtsam "a Python with gtsam (FIGURES_GTSAM_PYTHON)"
+    return
+  fi
+  [ -f "$data/posegraph/sphere2500.g2o" ] || { skip gtsam "$data/posegraph"; return; }
+  build_targets posegraph
+  measure gtsam posegraph-gtsam "${bench_env[@]}" "${pin[@]}" "$py" \
+    benchmarks/posegraph_gtsam.py "$bin/posegraph" "$data"/posegraph/*.g2o --python "$gtsam_py" \
+    --reps 5
 }
 
 section_spline() {

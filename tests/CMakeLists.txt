@@ -9,9 +9,21 @@ include(GoogleTest)
 set(LIEKIT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the shared test data (tests needing it skip when it is missing)")
 
-# The sanitizer build (Clang, -O1) compiles these at -O0: they are the dearest to compile and
-# the quickest to run (under a minute and a half of tests each at -O0; docs/architecture.md).
-set(LIEKIT_SANITIZE_O0_TESTS tests_core tests_ceres tests_optim test_qp)
+# The unit-test executables.  The `default` preset (GCC, what a Debian user compiles) leaves
+# them to the `unit` preset (Clang), whose front end instantiates the typed suites for half to
+# three quarters of GCC's time; ./scripts/test.sh runs both (docs/architecture.md).
+option(LIEKIT_UNIT_TESTS "Build the unit-test executables" ON)
+# The test of the install and of a downstream project (install_downstream), in the build that
+# compiles with the users' compiler.
+option(LIEKIT_INSTALL_TEST "Test the install with a downstream project" ON)
+
+# These compile at -O0 where LIEKIT_TESTS_SOME_O0 asks (the unit and sanitizer presets): they
+# are the dearest to compile and the quickest to run (under a minute and a half of tests each at
+# -O0 under the sanitizers; the unit preset adds tests_spline, whose test_bspline.cpp Clang
+# compiles in 61 s at -O0 against 270 s at -O1; docs/architecture.md).
+set(LIEKIT_O0_TESTS "tests_core;tests_ceres;tests_optim;test_qp"
+    CACHE STRING "Test executables compiled at -O0 with LIEKIT_TESTS_SOME_O0")
+option(LIEKIT_TESTS_SOME_O0 "Compile the executables of LIEKIT_O0_TESTS at -O0" ${LIEKIT_SANITIZE})
 
 # The tests of a Release build compile at -O1 -fstrict-aliasing rather than -O3 (the aliasing
 # rule is -O2's, kept so that the tests see the aliasing assumptions users' builds make):
@@ -50,6 +62,9 @@ option(LIEKIT_TEST_UNITY "Compile the test files of an executable as unity units
 #   GCC's time for a unit grows faster than the number of groups in it (test_groups.cpp
 #   at -O2: 247 s in one unit, 111 s + 101 s in two; docs/architecture.md).
 function(liekit_add_test name)
+  if(NOT LIEKIT_UNIT_TESTS)
+    return()
+  endif()
   cmake_parse_arguments(PARSE_ARGV 1 arg
     "GMOCK" "UNITY_BATCH" "SOURCES;LIBRARIES;INCLUDE_DIRECTORIES;SPLIT_BY_SCALAR")
   if(arg_UNPARSED_ARGUMENTS)
@@ -100,13 +115,11 @@ function(liekit_add_test name)
   if(LIEKIT_SANITIZE)
     # the shorter typed-test lists of test_kit.hpp (the Release build runs the full ones)
     target_compile_definitions(${name} PRIVATE LIEKIT_TEST_LITE=1)
-    # after the preset's -O1 on the command line, so it wins
-    if(name IN_LIST LIEKIT_SANITIZE_O0_TESTS)
-      target_compile_options(${name} PRIVATE -O0)
-    endif()
   endif()
-  if(LIEKIT_TESTS_O1)
-    # after CMAKE_CXX_FLAGS_RELEASE on the command line, so it wins
+  # after the build type's flags on the command line, so they win
+  if(LIEKIT_TESTS_SOME_O0 AND name IN_LIST LIEKIT_O0_TESTS)
+    target_compile_options(${name} PRIVATE -O0)
+  elseif(LIEKIT_TESTS_O1)
     target_compile_options(${name} PRIVATE "$<$<CONFIG:Release>:-O1;-fstrict-aliasing>")
   endif()
   liekit_target_defaults(${name})
@@ -152,6 +165,12 @@ liekit_add_test(tests_core SOURCES
   test_jacobians.cpp test_numerical_diff.cpp test_map.cpp test_bundle.cpp
   SPLIT_BY_SCALAR test_groups.cpp test_jacobians.cpp
   UNITY_BATCH 4)
+# Its long-double references are the one part of tests_core that is slow at -O0 (the SE3 series
+# 99 s of tests, Clang): -O1 for that file where the executable is at -O0 outside a unity build.
+if(TARGET tests_core AND LIEKIT_TESTS_SOME_O0 AND "tests_core" IN_LIST LIEKIT_O0_TESTS
+   AND NOT LIEKIT_TEST_UNITY)
+  set_source_files_properties(test_accuracy.cpp PROPERTIES COMPILE_OPTIONS -O1)
+endif()
 
 # --- propagation: ODEs on groups, Gaussians and their propagation -------------------------
 liekit_add_test(tests_propagation SOURCES test_ode.cpp test_gaussian.cpp)
@@ -162,7 +181,7 @@ liekit_ceres_sources(_optim test_optim_problem.cpp test_lm_sparse.cpp test_optim
   test_loss.cpp test_covariance.cpp test_nist_solve.cpp)
 liekit_add_test(tests_optim SOURCES ${_optim} LIBRARIES liekit::optim
   INCLUDE_DIRECTORIES ${_liekit_benchmarks_dir})
-if(_liekit_with_ceres)
+if(_liekit_with_ceres AND TARGET tests_optim)
   target_link_libraries(tests_optim PRIVATE liekit::ceres)
   # The sparse LM tests on the Eigen SimplicialLDLT fallback, as built without SuiteSparse
   # (not in the sanitizer build: the same code paths as tests_optim but the factorization).
@@ -177,7 +196,7 @@ liekit_add_test(test_qp LIBRARIES liekit::optim)
 set(_spline test_bspline.cpp test_bezier.cpp test_spline_fit.cpp)
 liekit_ceres_sources(_spline test_spline_jet.cpp)
 liekit_add_test(tests_spline SOURCES ${_spline} LIBRARIES liekit::spline)
-if(_liekit_with_ceres)
+if(_liekit_with_ceres AND TARGET tests_spline)
   target_link_libraries(tests_spline PRIVATE liekit::ceres)
 endif()
 
@@ -245,8 +264,9 @@ set(_liekit_expect_ceres OFF)
 if(TARGET liekit::ceres)
   set(_liekit_expect_ceres ON)
 endif()
-# Packaging is checked by the Release build; the sanitizer build (LIEKIT_SANITIZE) skips it.
-if(NOT LIEKIT_SANITIZE)
+# Packaging is checked by the Release build of the users' compiler; the sanitizer build
+# (LIEKIT_SANITIZE) and the unit preset skip it.
+if(LIEKIT_INSTALL_TEST AND NOT LIEKIT_SANITIZE)
   add_test(NAME install_downstream
     COMMAND "${CMAKE_COMMAND}"
       "-DLIEKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
