@@ -10,7 +10,7 @@ set(LIEKIT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the shared test data (tests needing it skip when it is missing)")
 
 # The unit-test executables.  The `default` preset (GCC, what a Debian user compiles) leaves
-# them to the `unit` preset (Clang), which compiles them in about two thirds of GCC's CPU time;
+# them to the `unit` preset (Clang), which compiles them in 0.6 to 0.7 of GCC's CPU time;
 # ./scripts/test.sh runs both (docs/architecture.md).
 option(LIEKIT_UNIT_TESTS "Build the unit-test executables" ON)
 # The test of the install and of a downstream project (install_downstream), in the build that
