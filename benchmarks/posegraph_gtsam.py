@@ -29,7 +29,7 @@ import sys
 from posegraph_table import run as liekit_run  # the tool's JSON, the median time of reps
 
 GTSAM_WORKER = r"""
-import json, sys, time
+import json, statistics, sys, time
 import gtsam
 path, reps = sys.argv[1], int(sys.argv[2])
 with open(path) as f:
@@ -53,7 +53,7 @@ for _ in range(reps):
     optimizer = gtsam.LevenbergMarquardtOptimizer(graph, initial, params)
     result = optimizer.optimize()
     times.append(time.perf_counter() - start)
-print(json.dumps({"time_s": sorted(times)[len(times) // 2], "iterations": optimizer.iterations(),
+print(json.dumps({"time_s": statistics.median(times), "iterations": optimizer.iterations(),
                   "final_cost": graph.error(result), "initial_cost": graph.error(initial)}))
 """
 
