@@ -16,6 +16,12 @@ option(LIEKIT_UNIT_TESTS "Build the unit-test executables" ON)
 # The test of the install and of a downstream project (install_downstream), in the build that
 # compiles with the users' compiler.
 option(LIEKIT_INSTALL_TEST "Test the install with a downstream project" ON)
+# The unit preset runs beside the sanitizer build, which runs the same tests at the same -O level
+# but for what LIEKIT_TEST_LITE shortens.  With this option a test file that reads neither
+# LIEKIT_TEST_LITE nor test_kit.hpp's lists is left to the sanitizer build (./scripts/test.sh
+# runs both); CMake checks each file's text when it configures.
+option(LIEKIT_TESTS_BESIDE_SANITIZERS
+       "Build only the test files whose tests the sanitizer build shortens (preset unit)" OFF)
 
 # These compile at -O0 where LIEKIT_TESTS_SOME_O0 asks (the unit and sanitizer presets): they
 # are the dearest to compile and the quickest to run (under a minute and a half of tests each at
@@ -34,15 +40,16 @@ option(LIEKIT_TESTS_SOME_O0 "Compile the executables of LIEKIT_O0_TESTS at -O0" 
 option(LIEKIT_TESTS_O1 "Compile the tests at -O1 -fstrict-aliasing in Release builds (build time)"
        ON)
 
-# One test executable per component, built from that component's test files.  In the
-# sanitizer build the files of an executable compile as unity units of up to eight files, four
-# in the core (LIEKIT_TEST_UNITY): there the code the files share (the groups, the solvers,
-# gtest) costs more than the files' own, and one unit instantiates it once: 25 % to 30 % less
-# compile time with GCC at -Og (docs/architecture.md; not measured again under Clang).  At -O2
-# the cost is in the inlining at each call, which a unit does not share, so the Release build
-# compiles the files one by one.  Each test file keeps its helpers in a namespace named after
-# it, so that the files of a unit do not collide.
-if(LIEKIT_SANITIZE)
+# One test executable per component, built from that component's test files.  In the unit and
+# sanitizer presets (Clang) the files of an executable compile as unity units of up to eight
+# files, four in the core (LIEKIT_TEST_UNITY): the code the files share (the groups, the solvers,
+# gtest) costs more than the files' own, and one unit instantiates it once.  Clang at -O0
+# compiled tests_optim in 0.374 of the CPU time of its files one by one, at -O1 tests_posegraph
+# in 0.436 (docs/architecture.md).  Elsewhere (GCC at -O1 and above) the files compile one by
+# one: there the cost is in the inlining at each call, which a unit does not share.  Each test
+# file keeps its helpers in a namespace named after it, so that the files of a unit do not
+# collide.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR LIEKIT_SANITIZE)
   set(_liekit_test_unity_default ON)
 else()
   set(_liekit_test_unity_default OFF)
@@ -60,13 +67,14 @@ option(LIEKIT_TEST_UNITY "Compile the test files of an executable as unity units
 #   whose typed suites run over test_kit's AllGroups compile as two units, the double groups and
 #   the float groups (LIEKIT_TEST_DOUBLE_HALF / LIEKIT_TEST_FLOAT_HALF; not in a unity build):
 #   GCC's time for a unit grows faster than the number of groups in it (test_groups.cpp
-#   at -O2: 247 s in one unit, 111 s + 101 s in two; docs/architecture.md).
+#   at -O2: 247 s in one unit, 111 s + 101 s in two; docs/architecture.md).  UNSANITIZED: an
+#   executable the sanitizer build does not make, which keeps all its files.
 function(liekit_add_test name)
   if(NOT LIEKIT_UNIT_TESTS)
     return()
   endif()
   cmake_parse_arguments(PARSE_ARGV 1 arg
-    "GMOCK" "UNITY_BATCH" "SOURCES;LIBRARIES;INCLUDE_DIRECTORIES;SPLIT_BY_SCALAR")
+    "GMOCK;UNSANITIZED" "UNITY_BATCH" "SOURCES;LIBRARIES;INCLUDE_DIRECTORIES;SPLIT_BY_SCALAR")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "liekit_add_test(${name}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
   endif()
@@ -77,6 +85,13 @@ function(liekit_add_test name)
   foreach(source IN LISTS arg_SOURCES)
     if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${source}")
       continue()
+    endif()
+    if(LIEKIT_TESTS_BESIDE_SANITIZERS AND NOT arg_UNSANITIZED)
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})
+      file(READ "${CMAKE_CURRENT_SOURCE_DIR}/${source}" text)
+      if(NOT text MATCHES "LIEKIT_TEST_LITE|test_kit\\.hpp")
+        continue()
+      endif()
     endif()
     # a unity build shares the files' common code instead
     if(LIEKIT_TEST_UNITY OR NOT source IN_LIST arg_SPLIT_BY_SCALAR)
@@ -161,16 +176,14 @@ endif()
 
 # --- core: groups, Jacobians, Map, Bundle, numerics --------------------------------------
 liekit_add_test(tests_core SOURCES
-  test_groups.cpp test_numerics.cpp test_accuracy.cpp test_conversions.cpp
+  test_groups.cpp test_numerics.cpp test_conversions.cpp
   test_jacobians.cpp test_numerical_diff.cpp test_map.cpp test_bundle.cpp
   SPLIT_BY_SCALAR test_groups.cpp test_jacobians.cpp
   UNITY_BATCH 4)
-# Its long-double references are the one part of tests_core that is slow at -O0 (the SE3 series
-# 99 s of tests, Clang): -O1 for that file where the executable is at -O0 outside a unity build.
-if(TARGET tests_core AND LIEKIT_TESTS_SOME_O0 AND "tests_core" IN_LIST LIEKIT_O0_TESTS
-   AND NOT LIEKIT_TEST_UNITY)
-  set_source_files_properties(test_accuracy.cpp PROPERTIES COMPILE_OPTIONS -O1)
-endif()
+# The long-double references of the group operations, on their own: slow at -O0 (the SE3 series
+# took 99 s of tests there, Clang), so never in LIEKIT_O0_TESTS, and in an executable of their
+# own, since the linker keeps one copy of each inline function and may pick another file's -O0 one.
+liekit_add_test(test_accuracy)
 
 # --- propagation: ODEs on groups, Gaussians and their propagation -------------------------
 liekit_add_test(tests_propagation SOURCES test_ode.cpp test_gaussian.cpp)
@@ -186,7 +199,8 @@ if(_liekit_with_ceres AND TARGET tests_optim)
   # The sparse LM tests on the Eigen SimplicialLDLT fallback, as built without SuiteSparse
   # (not in the sanitizer build: the same code paths as tests_optim but the factorization).
   if(LIEKIT_OPTIM_CHOLMOD AND NOT LIEKIT_SANITIZE)
-    liekit_add_test(test_lm_sparse_eigen SOURCES test_lm_sparse.cpp LIBRARIES liekit::ceres)
+    liekit_add_test(test_lm_sparse_eigen UNSANITIZED SOURCES test_lm_sparse.cpp
+      LIBRARIES liekit::ceres)
   endif()
 endif()
 # The ADMM QP (optim/qp.hpp) on its own: it redefines eigen_assert to count heap allocations.

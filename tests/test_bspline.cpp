@@ -63,11 +63,21 @@ constexpr double kJacobianTol = Tol<double>::fd;
 constexpr double kIdTol = Tol<double>::identity;
 
 // ---- helpers ---------------------------------------------------------------------------------
-// f(std::integral_constant<int, K>{}) for K = First..Last.
+// f(std::integral_constant<int, K>{}) for K = First..Last.  The sanitizer build
+// (LIEKIT_TEST_LITE) takes every other degree and the last: another K is the same code on other
+// sizes, and memory and undefined-behaviour errors depend on the code paths.
+#ifdef LIEKIT_TEST_LITE
+constexpr int kDegreeStride = 2;
+#else
+constexpr int kDegreeStride = 1;
+#endif
 template <int First, int Last, class F>
 void for_degrees(F&& f) {
   [&]<int... I>(std::integer_sequence<int, I...>) {
-    (f(std::integral_constant<int, First + I>{}), ...);
+    const auto one = [&]<int K>(std::integral_constant<int, K> k) {
+      if constexpr ((K - First) % kDegreeStride == 0 || K == Last) f(k);
+    };
+    (one(std::integral_constant<int, First + I>{}), ...);
   }
   (std::make_integer_sequence<int, Last - First + 1>{});
 }
