@@ -308,11 +308,8 @@ Outcome solve_with_ceres(const pg::Graph<G>& graph, const pg::PoseGraphOptions& 
                          std::vector<G>& x, const Arguments& a) {
   optim::Problem problem;
   pg::add_pose_graph(problem, graph, x, options.objective, options.loss);
-  liekit::CeresManifold<G> manifold;
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem cp(po);
-  optim::to_ceres(problem, cp, [&](int) { return &manifold; });
+  ceres::Problem cp;
+  optim::to_ceres<G>(problem, cp);
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   o.max_num_iterations = a.max_iterations;

@@ -150,11 +150,8 @@ TEST(PosegraphSolve, LiekitAndCeresAgree) {
   const auto sa = optim::solve_sparse(pa, so);
   ASSERT_TRUE(sa.converged()) << sa.message;
 
-  liekit::CeresManifold<SE3d> manifold;
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem cp(po);
-  optim::to_ceres(pb, cp, [&](int) { return &manifold; });
+  ceres::Problem cp;
+  optim::to_ceres<SE3d>(pb, cp);
   ceres::Solver::Options co;
   co.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   co.function_tolerance = 1e-14;
@@ -184,11 +181,8 @@ void same_cost(const pg::Graph<G>& graph, const std::string& name) {
   so.max_iterations = 200;
   const auto sa = optim::solve_sparse(pa, so);
   ASSERT_TRUE(sa.converged()) << name << ": " << sa.message;
-  typename liekit::CeresManifold<G> manifold;
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem cp(po);
-  optim::to_ceres(pb, cp, [&](int) { return &manifold; });
+  ceres::Problem cp;
+  optim::to_ceres<G>(pb, cp);
   ceres::Solver::Options co;
   co.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   co.function_tolerance = 1e-10;

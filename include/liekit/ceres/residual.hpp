@@ -6,6 +6,7 @@
 //   ceres_problem.AddResidualBlock(new liekit::optim::CeresResidual(m.prior, {&manifold_se3, ...}),
 //                                  nullptr, blocks...);
 //   liekit::optim::to_ceres(problem, ceres_problem, [&](int) { return &manifold_se3; });
+//   liekit::optim::to_ceres<SE3d>(problem, ceres_problem);  // every variable an SE3d
 //
 // The function gives right Jacobians J_r (tangent); Ceres wants them in the ambient coefficients
 // and multiplies by PlusJacobian, so the block returns J_r * MinusJacobian(x), which Ceres maps
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "../optim/problem.hpp"
+#include "manifold.hpp"
 
 namespace liekit::optim {
 
@@ -109,6 +111,16 @@ void to_ceres(const Problem& problem, ceres::Problem& out, ManifoldOf&& manifold
   for (int i = 0; i < problem.num_variables(); ++i) {
     if (problem.variable(i).constant) out.SetParameterBlockConstant(problem.variable(i).data);
   }
+}
+
+// The same for a problem whose variables are all elements of G (a pose graph): one
+// CeresManifold<G> for all of them, owned by `out`, which must take ownership of manifolds (the
+// default; Ceres deletes a manifold shared by several blocks once).
+template <class G>
+void to_ceres(const Problem& problem, ceres::Problem& out) {
+  if (problem.num_variables() == 0) return;
+  const auto* manifold = new CeresManifold<G>;
+  to_ceres(problem, out, [manifold](int) { return manifold; });
 }
 
 }  // namespace liekit::optim
