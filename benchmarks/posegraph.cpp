@@ -2,11 +2,12 @@
 //
 //   posegraph FILE.g2o [--solver liekit|ceres|ceres-example] [--objective liekit|sesync]
 //             [--init chordal|file] [--loss none|huber:D|cauchy:C] [--out OUT.g2o]
-//             [--threads N] [--max-iterations N]
+//             [--threads N] [--max-iterations N] [--factorization auto|supernodal|simplicial]
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
 //             [--seed S] [--outliers FRACTION]
 //
 // --threads N is Ceres' num_threads; liekit's CHOLMOD threads follow OMP_NUM_THREADS.
+// --factorization is CHOLMOD's for the liekit solver (auto: CHOLMOD's rule, optim/options.hpp).
 // --init chordal (the default) starts every solver from the chordal estimate, --init file from
 // the file's VERTEX poses; the problem, its gauge and the start are those of
 // liekit::posegraph::solve (posegraph/solve.hpp), which --solver liekit calls.
@@ -66,6 +67,7 @@ using liekit_bench::Example3d;
 
 struct Arguments {
   std::string file, solver = "liekit", objective = "liekit", init = "chordal", loss = "none", out;
+  std::string factorization = "auto";
   std::string generate;
   int threads = 1, max_iterations = 100, dim = 3, poses = 2500;
   unsigned long long seed = 1;
@@ -103,6 +105,8 @@ Arguments parse(int argc, char** argv) {
       a.out = value(i);
     } else if (arg == "--threads") {
       a.threads = static_cast<int>(integer(i));
+    } else if (arg == "--factorization") {
+      a.factorization = value(i);
     } else if (arg == "--max-iterations") {
       a.max_iterations = static_cast<int>(integer(i));
     } else if (arg == "--generate") {
@@ -130,6 +134,10 @@ Arguments parse(int argc, char** argv) {
   if (a.objective != "liekit" && a.objective != "sesync")
     fail("posegraph: --objective liekit|sesync");
   if (a.init != "file" && a.init != "chordal") fail("posegraph: --init chordal|file");
+  if (a.factorization != "auto" && a.factorization != "supernodal" &&
+      a.factorization != "simplicial") {
+    fail("posegraph: --factorization auto|supernodal|simplicial");
+  }
   if (a.threads < 1 || a.max_iterations < 1) fail("posegraph: --threads and --max-iterations >= 1");
   if (a.dim != 2 && a.dim != 3) fail("posegraph: --dim 2|3");
   return a;
@@ -287,6 +295,10 @@ pg::PoseGraphOptions pose_graph_options(const Arguments& a) {
       a.init == "chordal" ? pg::Initialization::Chordal : pg::Initialization::GraphInitial;
   o.loss = make_loss(a.loss);
   o.solver.max_iterations = a.max_iterations;
+  o.solver.factorization = a.factorization == "supernodal" ? optim::CholmodFactorization::Supernodal
+                           : a.factorization == "simplicial"
+                               ? optim::CholmodFactorization::Simplicial
+                               : optim::CholmodFactorization::Auto;
   return o;
 }
 

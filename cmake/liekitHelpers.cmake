@@ -44,9 +44,10 @@ function(liekit_target_defaults target)
   if(LIEKIT_SANITIZE)
     set(_san -fsanitize=address,undefined -fno-sanitize-recover=all)
     # UBSan's object-size check looks for accesses past the end of an object, which ASan's
-    # redzones find too (on the heap, the stack and globals); it is a tenth of the sanitizer
-    # build's compile time (docs/architecture.md).
-    target_compile_options(${target} PRIVATE ${_san} -fno-sanitize=object-size
+    # redzones find too (on the heap, the stack and globals), and its pointer-overflow check for
+    # pointer arithmetic that wraps, whose out-of-bounds access ASan reports; each is about a
+    # tenth of a sanitizer unit's compile time (docs/architecture.md).
+    target_compile_options(${target} PRIVATE ${_san} -fno-sanitize=object-size,pointer-overflow
                                              -fno-omit-frame-pointer)
     # Under ASan, Eigen switches to its own aligned malloc (it does not trust malloc's alignment
     # when __SANITIZE_ADDRESS__ is set), so an Eigen matrix allocated inside an uninstrumented
