@@ -16,10 +16,10 @@ option(LIEKIT_UNIT_TESTS "Build the unit-test executables" ON)
 # The test of the install and of a downstream project (install_downstream), in the build that
 # compiles with the users' compiler.
 option(LIEKIT_INSTALL_TEST "Test the install with a downstream project" ON)
-# The unit preset runs beside the sanitizer build, which runs the same tests at the same -O level
-# but for what LIEKIT_TEST_LITE shortens.  With this option a test file that reads neither
-# LIEKIT_TEST_LITE nor test_kit.hpp's lists is left to the sanitizer build (./scripts/test.sh
-# runs both); CMake checks each file's text when it configures.
+# The unit preset runs beside the sanitizer build, which builds every test file, with the shorter
+# lists and runs of LIEKIT_TEST_LITE.  With this option a test file that reads neither
+# LIEKIT_TEST_LITE nor test_kit.hpp's lists (the same tests in both builds) is left to the
+# sanitizer build (./scripts/test.sh runs both); CMake checks each file's text when it configures.
 option(LIEKIT_TESTS_BESIDE_SANITIZERS
        "Build only the test files whose tests the sanitizer build shortens (preset unit)" OFF)
 
