@@ -16,7 +16,7 @@ packages=(
   python3-matplotlib  # plots in docs/ and the benchmark tools
   lcov                # scripts/coverage.sh
   clang-format
-  clang               # the sanitizer build (./scripts/test.sh asan) compiles with Clang
+  clang               # the unit and sanitizer presets (./scripts/test.sh) compile with Clang
   libclang-rt-14-dev  # Clang's ASan + UBSan runtimes (Debian 12's clang is Clang 14)
 )
 
