@@ -18,8 +18,10 @@ option(LIEKIT_UNIT_TESTS "Build the unit-test executables" ON)
 option(LIEKIT_INSTALL_TEST "Test the install with a downstream project" ON)
 # The unit preset runs beside the sanitizer build, which builds every test file, with the shorter
 # lists and runs of LIEKIT_TEST_LITE.  With this option a test file that reads neither
-# LIEKIT_TEST_LITE nor test_kit.hpp's lists (the same tests in both builds) is left to the
-# sanitizer build (./scripts/test.sh runs both); CMake checks each file's text when it configures.
+# LIEKIT_TEST_LITE nor test_kit.hpp's group lists (the same tests in both builds) is left to the
+# sanitizer build (./scripts/test.sh runs both; CMake checks each file's text when it
+# configures), and the others take the groups and degrees the sanitizer build leaves out
+# (LIEKIT_TEST_REST), so that the two builds run each once.
 option(LIEKIT_TESTS_BESIDE_SANITIZERS
        "Build only the test files whose tests the sanitizer build shortens (preset unit)" OFF)
 
@@ -68,7 +70,7 @@ option(LIEKIT_TEST_UNITY "Compile the test files of an executable as unity units
 #   the float groups (LIEKIT_TEST_DOUBLE_HALF / LIEKIT_TEST_FLOAT_HALF; not in a unity build):
 #   GCC's time for a unit grows faster than the number of groups in it (test_groups.cpp
 #   at -O2: 247 s in one unit, 111 s + 101 s in two; docs/architecture.md).  UNSANITIZED: an
-#   executable the sanitizer build does not make, which keeps all its files.
+#   executable the sanitizer build does not make, which keeps all its files and lists.
 function(liekit_add_test name)
   if(NOT LIEKIT_UNIT_TESTS)
     return()
@@ -77,6 +79,9 @@ function(liekit_add_test name)
     "GMOCK;UNSANITIZED" "UNITY_BATCH" "SOURCES;LIBRARIES;INCLUDE_DIRECTORIES;SPLIT_BY_SCALAR")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "liekit_add_test(${name}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  if(arg_UNSANITIZED AND LIEKIT_SANITIZE)
+    return()
   endif()
   if(NOT arg_SOURCES)
     set(arg_SOURCES ${name}.cpp)
@@ -89,7 +94,7 @@ function(liekit_add_test name)
     if(LIEKIT_TESTS_BESIDE_SANITIZERS AND NOT arg_UNSANITIZED)
       set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})
       file(READ "${CMAKE_CURRENT_SOURCE_DIR}/${source}" text)
-      if(NOT text MATCHES "LIEKIT_TEST_LITE|test_kit\\.hpp")
+      if(NOT text MATCHES "LIEKIT_TEST_LITE|AllGroups|DoubleGroups")
         continue()
       endif()
     endif()
@@ -130,6 +135,9 @@ function(liekit_add_test name)
   if(LIEKIT_SANITIZE)
     # the shorter typed-test lists of test_kit.hpp (the Release build runs the full ones)
     target_compile_definitions(${name} PRIVATE LIEKIT_TEST_LITE=1)
+  elseif(LIEKIT_TESTS_BESIDE_SANITIZERS AND NOT arg_UNSANITIZED)
+    # the rest of those lists
+    target_compile_definitions(${name} PRIVATE LIEKIT_TEST_REST=1)
   endif()
   # after the build type's flags on the command line, so they win
   if(LIEKIT_TESTS_SOME_O0 AND name IN_LIST LIEKIT_O0_TESTS)
@@ -183,7 +191,8 @@ liekit_add_test(tests_core SOURCES
 # The long-double references of the group operations, on their own: slow at -O0 (the SE3 series
 # took 99 s of tests there, Clang), so never in LIEKIT_O0_TESTS, and in an executable of their
 # own, since the linker keeps one copy of each inline function and may pick another file's -O0 one.
-liekit_add_test(test_accuracy)
+# Not in the sanitizer build: the code of tests_core's groups, over long double.
+liekit_add_test(test_accuracy UNSANITIZED)
 
 # --- propagation: ODEs on groups, Gaussians and their propagation -------------------------
 liekit_add_test(tests_propagation SOURCES test_ode.cpp test_gaussian.cpp)
@@ -198,7 +207,7 @@ if(_liekit_with_ceres AND TARGET tests_optim)
   target_link_libraries(tests_optim PRIVATE liekit::ceres)
   # The sparse LM tests on the Eigen SimplicialLDLT fallback, as built without SuiteSparse
   # (not in the sanitizer build: the same code paths as tests_optim but the factorization).
-  if(LIEKIT_OPTIM_CHOLMOD AND NOT LIEKIT_SANITIZE)
+  if(LIEKIT_OPTIM_CHOLMOD)
     liekit_add_test(test_lm_sparse_eigen UNSANITIZED SOURCES test_lm_sparse.cpp
       LIBRARIES liekit::ceres)
   endif()

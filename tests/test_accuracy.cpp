@@ -427,15 +427,9 @@ void measure_operations(const OperationSample<G>& s, double theta, Report& r) {
   record(r, "act J_p", wide(Jp), ref.act_Jp, theta);
 }
 
-// Every 16th angle of the grid (62 per decade in Release) but those within 1e-9 of pi, log's
-// cut, and the last one, pi - 1e-9; S3's angles above pi likewise.  The sanitizer build
-// (LIEKIT_TEST_LITE) looks for memory and undefined-behaviour errors, which depend on the code
-// paths, not on the values: every 64th there.
-#ifdef LIEKIT_TEST_LITE
-constexpr std::size_t kOperationStride = 64;
-#else
+// Every 16th angle of the grid (62 per decade) but those within 1e-9 of pi, log's cut, and the
+// last one, pi - 1e-9; S3's angles above pi likewise.
 constexpr std::size_t kOperationStride = 16;
-#endif
 std::vector<double> operation_angles(bool beyond_pi) {
   std::vector<double> angles;
   const auto grid = accuracy_angles();

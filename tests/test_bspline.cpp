@@ -65,17 +65,25 @@ constexpr double kIdTol = Tol<double>::identity;
 // ---- helpers ---------------------------------------------------------------------------------
 // f(std::integral_constant<int, K>{}) for K = First..Last.  The sanitizer build
 // (LIEKIT_TEST_LITE) takes every other degree and the last: another K is the same code on other
-// sizes, and memory and undefined-behaviour errors depend on the code paths.
-#ifdef LIEKIT_TEST_LITE
-constexpr int kDegreeStride = 2;
+// sizes, and memory and undefined-behaviour errors depend on the code paths.  The unit preset
+// beside it (LIEKIT_TEST_REST) takes the others.
+template <int First, int Last, int K>
+constexpr bool kLiteDegree = (K - First) % 2 == 0 || K == Last;
+#if defined(LIEKIT_TEST_LITE)
+template <int First, int Last, int K>
+constexpr bool kRunDegree = kLiteDegree<First, Last, K>;
+#elif defined(LIEKIT_TEST_REST)
+template <int First, int Last, int K>
+constexpr bool kRunDegree = !kLiteDegree<First, Last, K>;
 #else
-constexpr int kDegreeStride = 1;
+template <int, int, int>
+constexpr bool kRunDegree = true;
 #endif
 template <int First, int Last, class F>
 void for_degrees(F&& f) {
   [&]<int... I>(std::integer_sequence<int, I...>) {
     const auto one = [&]<int K>(std::integral_constant<int, K> k) {
-      if constexpr ((K - First) % kDegreeStride == 0 || K == Last) f(k);
+      if constexpr (kRunDegree<First, Last, K>) f(k);
     };
     (one(std::integral_constant<int, First + I>{}), ...);
   }

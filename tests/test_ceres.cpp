@@ -177,6 +177,27 @@ struct CostTypes<std::tuple<G...>> {
   using type = decltype(types(
       std::tuple_cat(std::conditional_t<kCostGroup<G>, std::tuple<G>, std::tuple<>>{}...)));
 };
+
+// The relative-pose residual as a functor over groups, the form TangentAutoDiffCost takes.
+template <class G>
+struct RelativeOverGroups {
+  G z_inv;
+  typename G::Jacobian L;
+  bool fail = false;
+  template <class T>
+  bool operator()(const Rebind<G, T>& xi, const Rebind<G, T>& xj, T* r) const {
+    if (fail) return false;
+    Eigen::Map<typename Rebind<G, T>::Tangent>{r} =
+        L.template cast<T>() * (z_inv.template cast<T>() * xi.between(xj)).log();
+    return true;
+  }
+};
+template <class G>
+using TangentRelative = liekit::TangentAutoDiffCost<RelativeOverGroups<G>, G::Dof, G, G>;
+
+// Every group of this suite is in the sanitizer build's list, which runs it: the unit preset
+// beside that build (LIEKIT_TEST_REST) would have none.
+#ifndef LIEKIT_TEST_REST
 using CostGroups = CostTypes<AllGroupsTuple>::type;
 TYPED_TEST_SUITE(Costs, CostGroups, liekit_test::GroupNames);
 
@@ -259,23 +280,6 @@ TYPED_TEST(Costs, MatchAutodiff) {
 }
 
 // ---- TangentAutoDiffCost ------------------------------------------------------------------
-// The relative-pose residual as a functor over groups, the form TangentAutoDiffCost takes.
-template <class G>
-struct RelativeOverGroups {
-  G z_inv;
-  typename G::Jacobian L;
-  bool fail = false;
-  template <class T>
-  bool operator()(const Rebind<G, T>& xi, const Rebind<G, T>& xj, T* r) const {
-    if (fail) return false;
-    Eigen::Map<typename Rebind<G, T>::Tangent>{r} =
-        L.template cast<T>() * (z_inv.template cast<T>() * xi.between(xj)).log();
-    return true;
-  }
-};
-template <class G>
-using TangentRelative = liekit::TangentAutoDiffCost<RelativeOverGroups<G>, G::Dof, G, G>;
-
 // Against the analytic RelativePoseCost: the same residual, and after Ceres's chain rule
 // (ambient * PlusJacobian) the same local Jacobians, both exact up to rounding of O(1) entries
 // (1e-12).  A block without a Jacobian buffer (constant in Ceres) leaves the other's as it was,
@@ -331,6 +335,7 @@ TYPED_TEST(Costs, TangentAutodiffMatchesGradientChecker) {
     EXPECT_TRUE(checker.Probe(blocks, 1e-7, &results)) << results.error_log;
   }
 }
+#endif  // LIEKIT_TEST_REST
 
 TEST(TangentAutoDiff, FunctorFailureIsReported) {
   using liekit::SE2d;

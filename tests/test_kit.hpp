@@ -66,29 +66,45 @@ struct RebindAll<std::tuple<G...>, T> {
 };
 using FloatGroupsTuple = RebindAll<DoubleGroupsTuple, float>::type;
 
-// Release: every group over double and float.  The sanitizer build (LIEKIT_TEST_LITE) looks
-// for memory and undefined-behaviour errors, which depend on the code paths, not on the values:
-// it keeps one group of each shape (rotation matrix, unit quaternion, rigid motion, planar
-// motion, product) in double and one in float, for the float thresholds.  The groups it leaves
-// out (U1, SO2, Rn, the three-part Bundle) are parts of those or the same code on fewer
-// coefficients.
-#ifndef LIEKIT_TEST_LITE
-using AllGroupsTuple = Concat<DoubleGroupsTuple, FloatGroupsTuple>::tuple;
-using DoubleGroups = Concat<DoubleGroupsTuple>::type;
-#else
-using AllGroupsTuple = std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d,
-                                  liekit::Bundle<liekit::SE3d, liekit::R3d>, liekit::SE3f>;
-// Suites that need double (Jets, Ceres, splines): the same shapes but the quaternion.
-using DoubleGroups = ::testing::Types<liekit::SO3d, liekit::SE3d, liekit::SE2d,
-                                      liekit::Bundle<liekit::SE3d, liekit::R3d>>;
-#endif
-
 // The groups of a list that satisfy Pred, in order.
 template <template <class> class Pred, class Tuple>
 struct Filter;
 template <template <class> class Pred, class... G>
 struct Filter<Pred, std::tuple<G...>>
     : Concat<std::tuple<>, std::conditional_t<Pred<G>::value, std::tuple<G>, std::tuple<>>...> {};
+
+// The sanitizer build (LIEKIT_TEST_LITE) looks for memory and undefined-behaviour errors, which
+// depend on the code paths, not on the values: it keeps one group of each shape (rotation
+// matrix, unit quaternion, rigid motion, planar motion, product) in double and one in float, for
+// the float thresholds.  The groups it leaves out (U1, SO2, Rn, the three-part Bundle) are parts
+// of those or the same code on fewer coefficients.  Suites that need double (Jets, Ceres,
+// splines) keep the same shapes but the quaternion.
+using LiteGroupsTuple = std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d,
+                                   liekit::Bundle<liekit::SE3d, liekit::R3d>, liekit::SE3f>;
+using LiteDoubleGroupsTuple =
+    std::tuple<liekit::SO3d, liekit::SE3d, liekit::SE2d, liekit::Bundle<liekit::SE3d, liekit::R3d>>;
+
+template <class Tuple>
+struct NotIn;
+template <class... L>
+struct NotIn<std::tuple<L...>> {
+  template <class G>
+  struct pred : std::bool_constant<!(std::is_same_v<G, L> || ...)> {};
+};
+
+// A Release build runs every group over double and float.  The unit preset, which runs beside
+// the sanitizer build (LIEKIT_TEST_REST), runs the rest: the two builds run each group once.
+#if defined(LIEKIT_TEST_LITE)
+using AllGroupsTuple = LiteGroupsTuple;
+using DoubleGroups = Concat<LiteDoubleGroupsTuple>::type;
+#elif defined(LIEKIT_TEST_REST)
+using AllGroupsTuple =
+    Filter<NotIn<LiteGroupsTuple>::pred, Concat<DoubleGroupsTuple, FloatGroupsTuple>::tuple>::tuple;
+using DoubleGroups = Filter<NotIn<LiteDoubleGroupsTuple>::pred, DoubleGroupsTuple>::type;
+#else
+using AllGroupsTuple = Concat<DoubleGroupsTuple, FloatGroupsTuple>::tuple;
+using DoubleGroups = Concat<DoubleGroupsTuple>::type;
+#endif
 
 template <class G>
 struct IsDouble : std::is_same<typename G::Scalar, double> {};
