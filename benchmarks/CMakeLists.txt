@@ -8,10 +8,16 @@ if(NOT benchmark_FOUND)
 endif()
 
 option(LIEKIT_BENCH_NATIVE "Build the benchmarks with -O3 -march=native" ON)
+# A build that checks that the benchmarks compile and run, not one to measure with (preset unit,
+# Clang): -O1, which Clang compiles in 0.3 to 0.4 of GCC's -O3 time on the largest of them
+# (docs/architecture.md).  The figures come from scripts/figures.sh's own Release build.
+option(LIEKIT_BENCH_SMOKE_BUILD "Build the benchmarks at -O1, to run them as smoke tests only" OFF)
 
-# -O3 -march=native on a benchmark target (LIEKIT_BENCH_NATIVE).
+# -O3 -march=native on a benchmark target (LIEKIT_BENCH_NATIVE), or -O1 (LIEKIT_BENCH_SMOKE_BUILD).
 function(liekit_native_flags target)
-  if(LIEKIT_BENCH_NATIVE AND NOT MSVC)
+  if(LIEKIT_BENCH_SMOKE_BUILD AND NOT MSVC)
+    target_compile_options(${target} PRIVATE -O1)
+  elseif(LIEKIT_BENCH_NATIVE AND NOT MSVC)
     target_compile_options(${target} PRIVATE -O3 -march=native)
     # GCC 12 reports -Wmaybe-uninitialized inside its own avx512fintrin.h (the _mm512_undefined_*
     # placeholders Eigen's AVX-512 packet code passes to masked intrinsics) once dynamic-size

@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
 # Configure, build and test liekit with CMake presets.
-#   ./scripts/test.sh          # warnings as errors: presets "default" (GCC 12 Release, the
-#                              # compiler a Debian user gets: examples, benchmarks, install
-#                              # test), "unit" (Clang Release: the unit tests the sanitizer
-#                              # build shortens) and "asan" (Clang, ASan + UBSan: the unit tests)
-#   ./scripts/test.sh PRESET   # one preset: default, unit, asan, debug, coverage
-#                              # (CMakePresets.json; "debug" and "coverage" build every test)
+#   ./scripts/test.sh          # warnings as errors: presets "gcc" (GCC 12 Release, the
+#                              # compiler a Debian user gets: examples, install test), "unit"
+#                              # (Clang Release: the unit tests the sanitizer build shortens,
+#                              # the benchmarks at -O1 as smoke tests) and "asan" (Clang,
+#                              # ASan + UBSan: the unit tests)
+#   ./scripts/test.sh PRESET   # one preset: default (gcc with the benchmarks at -O3), gcc,
+#                              # unit, asan, debug, coverage (CMakePresets.json; "debug" and
+#                              # "coverage" build every test)
 # With several presets, the tests of one run while the next one builds (their output follows
 # once they are done): the install test is one long serial job that would leave a core idle.
 set -euo pipefail
 
 presets=("$@")
-[[ $# -eq 0 ]] && presets=(default unit asan)
+[[ $# -eq 0 ]] && presets=(gcc unit asan)
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 

@@ -64,11 +64,11 @@ constexpr double kIdTol = Tol<double>::identity;
 
 // ---- helpers ---------------------------------------------------------------------------------
 // f(std::integral_constant<int, K>{}) for K = First..Last.  The sanitizer build
-// (LIEKIT_TEST_LITE) takes every other degree and the last: another K is the same code on other
-// sizes, and memory and undefined-behaviour errors depend on the code paths.  The unit preset
-// beside it (LIEKIT_TEST_REST) takes the others.
+// (LIEKIT_TEST_LITE) takes the first and the last degree: another K is the same code on sizes
+// in between, and memory and undefined-behaviour errors depend on the code paths.  The unit
+// preset beside it (LIEKIT_TEST_REST) takes the others.
 template <int First, int Last, int K>
-constexpr bool kLiteDegree = (K - First) % 2 == 0 || K == Last;
+constexpr bool kLiteDegree = K == First || K == Last;
 #if defined(LIEKIT_TEST_LITE)
 template <int First, int Last, int K>
 constexpr bool kRunDegree = kLiteDegree<First, Last, K>;
