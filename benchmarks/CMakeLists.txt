@@ -9,7 +9,7 @@ endif()
 
 option(LIEKIT_BENCH_NATIVE "Build the benchmarks with -O3 -march=native" ON)
 # A build that checks that the benchmarks compile and run, not one to measure with (preset unit,
-# Clang): -O1, which Clang compiles in 0.3 to 0.4 of GCC's -O3 time on the largest of them
+# Clang): -O1, which Clang compiles in 0.37 to 0.55 of GCC's -O3 time on the largest of them
 # (docs/architecture.md).  The figures come from scripts/figures.sh's own Release build.
 option(LIEKIT_BENCH_SMOKE_BUILD "Build the benchmarks at -O1, to run them as smoke tests only" OFF)
 
