@@ -3,11 +3,15 @@
 //   posegraph FILE.g2o [--solver liekit|ceres|ceres-example] [--objective liekit|sesync]
 //             [--init chordal|file] [--loss none|huber:D|cauchy:C] [--out OUT.g2o]
 //             [--threads N] [--max-iterations N] [--factorization auto|supernodal|simplicial]
+//             [--initial-radius R]
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
 //             [--seed S] [--outliers FRACTION]
 //
 // --threads N is Ceres' num_threads; liekit's CHOLMOD threads follow OMP_NUM_THREADS.
 // --factorization is CHOLMOD's for the liekit solver (auto: CHOLMOD's rule, optim/options.hpp).
+// --initial-radius is the first trust region of liekit's LM and of --solver ceres (Ceres'
+// initial_trust_region_radius; both strategies set mu = 1 / radius), by default liekit's
+// (pg::PoseGraphOptions: 1e8); ceres-example keeps Ceres' defaults, as its examples do.
 // --init chordal (the default) starts every solver from the chordal estimate, --init file from
 // the file's VERTEX poses; the problem, its gauge and the start are those of
 // liekit::posegraph::solve (posegraph/solve.hpp), which --solver liekit calls.
@@ -38,6 +42,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -72,6 +77,7 @@ struct Arguments {
   int threads = 1, max_iterations = 100, dim = 3, poses = 2500;
   unsigned long long seed = 1;
   double outliers = 0.0;
+  double initial_radius = pg::PoseGraphOptions{}.solver.initial_radius;
 };
 
 [[noreturn]] void fail(const std::string& message) {
@@ -119,6 +125,8 @@ Arguments parse(int argc, char** argv) {
       a.seed = static_cast<unsigned long long>(integer(i));
     } else if (arg == "--outliers") {
       a.outliers = std::stod(value(i));
+    } else if (arg == "--initial-radius") {
+      a.initial_radius = std::stod(value(i));
     } else if (!arg.empty() && arg[0] == '-') {
       fail("posegraph: unknown option " + arg);
     } else if (a.file.empty()) {
@@ -140,6 +148,7 @@ Arguments parse(int argc, char** argv) {
   }
   if (a.threads < 1 || a.max_iterations < 1) fail("posegraph: --threads and --max-iterations >= 1");
   if (a.dim != 2 && a.dim != 3) fail("posegraph: --dim 2|3");
+  if (!(a.initial_radius > 0.0)) fail("posegraph: --initial-radius > 0");
   return a;
 }
 
@@ -295,6 +304,8 @@ pg::PoseGraphOptions pose_graph_options(const Arguments& a) {
       a.init == "chordal" ? pg::Initialization::Chordal : pg::Initialization::GraphInitial;
   o.loss = make_loss(a.loss);
   o.solver.max_iterations = a.max_iterations;
+  o.solver.initial_radius = a.initial_radius;
+  o.solver.max_radius = std::max(o.solver.max_radius, a.initial_radius);
   o.solver.factorization = a.factorization == "supernodal" ? optim::CholmodFactorization::Supernodal
                            : a.factorization == "simplicial"
                                ? optim::CholmodFactorization::Simplicial
@@ -325,6 +336,8 @@ Outcome solve_with_ceres(const pg::Graph<G>& graph, const pg::PoseGraphOptions& 
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   o.max_num_iterations = a.max_iterations;
+  o.initial_trust_region_radius = options.solver.initial_radius;
+  o.max_trust_region_radius = options.solver.max_radius;
   o.num_threads = a.threads;
   ceres::Solver::Summary s;
   ceres::Solve(o, &cp, &s);

@@ -11,7 +11,8 @@ file's information, plus a prior on the first pose, where liekit holds it fixed)
 stopping rule (relative cost decrease <= 1e-6 on an accepted step: GTSAM's relativeErrorTol =
 1e-6 and absoluteErrorTol = 0, liekit's ftol = 1e-6, its default). Times: liekit's "time_s"
 (building the problem and the solve), GTSAM's optimizer construction (ordering) and
-optimize(); the median of --reps runs each. Final costs are each library's own evaluation of its
+optimize(); the median of --reps rounds, each round one run of every solver in turn (so a
+host whose speed drifts over a minute slows both sides alike). Final costs are each library's own evaluation of its
 objective at its own result (GTSAM's graph.error includes the prior, zero at the optimum to
 the digits printed).
 
@@ -23,6 +24,7 @@ file, liekit's time is above --goal times GTSAM's or its final cost is above GTS
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 
@@ -58,6 +60,13 @@ print(json.dumps({"time_s": statistics.median(times), "iterations": optimizer.it
 """
 
 
+def median_of_rounds(results):
+    """The first result with the median time of all (the rest of a run is the same each time)."""
+    out = dict(results[0])
+    out["time_s"] = statistics.median(r["time_s"] for r in results)
+    return out
+
+
 def gtsam_run(python, path, reps):
     out = subprocess.run([python, "-c", GTSAM_WORKER, path, str(reps)], check=True,
                          capture_output=True, text=True,
@@ -86,9 +95,9 @@ def main():
     missed = []
     for path in a.files:
         name = os.path.basename(path)
-        mine = liekit_run(a.exe, path, ["--init", "file"], a.reps)
-        chordal = liekit_run(a.exe, path, [], a.reps)
-        theirs = gtsam_run(a.python, path, a.reps)
+        rounds = [(liekit_run(a.exe, path, ["--init", "file"], 1), liekit_run(a.exe, path, [], 1),
+                   gtsam_run(a.python, path, 1)) for _ in range(a.reps)]
+        mine, chordal, theirs = (median_of_rounds(list(r)) for r in zip(*rounds))
         ratio = mine["time_s"] / theirs["time_s"]
         print(f"| {name} | {mine['time_s']:.4f} ({mine['iterations']}) "
               f"| {theirs['time_s']:.4f} ({theirs['iterations']}) | {ratio:.3f} "

@@ -14,7 +14,8 @@
 # absent is skipped and its blocks are left as they are.  A command that misses its goal still
 # has its table written; the script then exits 1 naming the sections that missed.
 # FIGURES_NO_BUILD=1 uses the programs already in build/figures (no configure, no build).
-# FIGURES_LARGE=1 adds the 100 000-pose graphs to the posegraph section (about 15 minutes).
+# FIGURES_LARGE=1 adds the 100 000-pose graphs to the posegraph and gtsam sections (about 15
+# and 10 minutes).
 # FIGURES_GTSAM_PYTHON=V/bin/python (a Python that imports gtsam) enables the gtsam section.
 set -uo pipefail
 
@@ -81,7 +82,9 @@ measure() {
 
 skip() { echo "figures: section $1 skipped: $2 not found; its blocks are left as they are"; }
 
-bench_env=(env OMP_NUM_THREADS=1)
+# OMP_THREAD_LIMIT: Debian's CHOLMOD 3.0.14 starts its OpenMP teams at a fixed size whatever
+# OMP_NUM_THREADS says, and those threads then share the one pinned core (docs/posegraph.md).
+bench_env=(env OMP_NUM_THREADS=1 OMP_THREAD_LIMIT=1)
 
 section_core() {
   build_targets bench_core
@@ -117,6 +120,25 @@ section_sparse() {
     lmsparse "$bin/bench_lm_sparse"
 }
 
+# The generated graphs of the pose-graph sections (seed 1; 2D manhattan, 3D sphere): 1000 and
+# 10 000 poses in generated[], and with FIGURES_LARGE=1 also the 100 000-pose files.
+graphs=$build/graphs
+generate_graphs() {
+  local sizes=(1000 10000)
+  [ "${FIGURES_LARGE:-0}" = 1 ] && sizes+=(100000)
+  generated=()
+  mkdir -p "$graphs"
+  for n in "${sizes[@]}"; do
+    for kind in manhattan sphere; do
+      local dim=3
+      [ $kind = manhattan ] && dim=2
+      "$bin/posegraph" --generate $kind --dim $dim --poses "$n" --seed 1 \
+        --out "$graphs/${kind}_$n.g2o" >/dev/null || exit 2
+      [ "$n" -le 10000 ] && generated+=("$graphs/${kind}_$n.g2o")
+    done
+  done
+}
+
 section_posegraph() {
   build_targets posegraph bench_posegraph_generate
   measure posegraph posegraph-generate "${bench_env[@]}" "${pin[@]}" "$py" \
@@ -127,20 +149,9 @@ section_posegraph() {
   else
     skip posegraph "$data/posegraph"
   fi
-  local graphs=$build/graphs sizes=(1000 10000) files=()
-  [ "${FIGURES_LARGE:-0}" = 1 ] && sizes+=(100000)
-  mkdir -p "$graphs"
-  for n in "${sizes[@]}"; do
-    for kind in manhattan sphere; do
-      local dim=3
-      [ $kind = manhattan ] && dim=2
-      "$bin/posegraph" --generate $kind --dim $dim --poses "$n" --seed 1 \
-        --out "$graphs/${kind}_$n.g2o" >/dev/null || exit 2
-      [ "$n" -le 10000 ] && files+=("$graphs/${kind}_$n.g2o")
-    done
-  done
+  generate_graphs
   measure posegraph posegraph-generated "${bench_env[@]}" "${pin[@]}" "$py" \
-    benchmarks/posegraph_table.py "$bin/posegraph" "${files[@]}" --reps 3
+    benchmarks/posegraph_table.py "$bin/posegraph" "${generated[@]}" --reps 3
   if [ "${FIGURES_LARGE:-0}" = 1 ]; then
     measure posegraph posegraph-large "${bench_env[@]}" "${pin[@]}" "$py" \
       benchmarks/posegraph_table.py "$bin/posegraph" "$graphs/manhattan_100000.g2o" \
@@ -164,6 +175,12 @@ section_gtsam() {
   measure gtsam posegraph-gtsam "${bench_env[@]}" "${pin[@]}" "$py" \
     benchmarks/posegraph_gtsam.py "$bin/posegraph" "$data"/posegraph/*.g2o --python "$gtsam_py" \
     --reps 5
+  generate_graphs
+  local large=()
+  [ "${FIGURES_LARGE:-0}" = 1 ] && large=("$graphs/manhattan_100000.g2o" "$graphs/sphere_100000.g2o")
+  measure gtsam posegraph-gtsam-generated "${bench_env[@]}" "${pin[@]}" "$py" \
+    benchmarks/posegraph_gtsam.py "$bin/posegraph" "${generated[@]}" "${large[@]}" \
+    --python "$gtsam_py" --reps 3
 }
 
 section_spline() {

@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev       # the only dependency of the core
   libceres-dev        # component ceres
   libsuitesparse-dev  # component optim (sparse solver)
+  libopenblas0-serial # CHOLMOD's BLAS: Debian makes it libblas.so.3 (docs/posegraph.md, "BLAS")
   libgtest-dev
   libgmock-dev
   libbenchmark-dev

@@ -126,7 +126,7 @@ optim::SparseSummary solve_relative(const pg::Graph<G>& graph, std::vector<G>& p
                              v[static_cast<std::size_t>(e.j)], e.measurement, e.sqrt_information);
   }
   problem.set_constant(v[static_cast<std::size_t>(anchor)]);
-  optim::SparseOptions options;
+  optim::SparseOptions options = pg::PoseGraphOptions{}.solver;  // pg::solve's
   options.max_iterations = 200;
   return optim::solve_sparse(problem, options);
 }

@@ -21,6 +21,9 @@
 // SE-Sync's objective (sesync.hpp), whose certified optima can be compared with.  An optional
 // robust loss is set on every block.
 //
+// Solver.  PoseGraphOptions::solver is optim::SparseOptions with initial_radius = 1e8 (Ceres'
+// 1e4 elsewhere): chosen on generated graphs, not on the shared files it is scored on.
+//
 // add_pose_graph is the set-up solve uses, for callers that hand the Problem to another solver
 // (benchmarks/posegraph gives it to Ceres through optim::to_ceres).
 #pragma once
@@ -55,7 +58,10 @@ struct PoseGraphOptions {
   Objective objective = Objective::Liekit;
   Initialization initialization = Initialization::Chordal;
   std::shared_ptr<const optim::Loss> loss;  // on every edge; null: least squares
-  optim::SparseOptions solver;
+  // Ceres' defaults but for the initial trust region: from the chordal start (or a file's
+  // odometry) the quadratic model of a pose graph is good far out, and a small first radius
+  // only costs iterations (docs/posegraph.md: the rule and every trial).
+  optim::SparseOptions solver{.initial_radius = 1e8};
 };
 
 template <LieGroupType G>
