@@ -75,11 +75,13 @@ endif()
 
 # --- optim: Levenberg-Marquardt, dense and sparse (include/liekit/optim/) -----
 # Always built: the dense solver and Eigen's SimplicialLDLT need Eigen only; with SuiteSparse
-# the sparse solver and covariance use CHOLMOD (LIEKIT_HAS_CHOLMOD=1).
+# the sparse solver and covariance use CHOLMOD (LIEKIT_HAS_CHOLMOD=1).  Threads: the sparse
+# solver's SparseOptions::num_threads (std::thread).
+find_package(Threads REQUIRED)
 add_library(liekit_optim INTERFACE)
 add_library(liekit::optim ALIAS liekit_optim)
 set_target_properties(liekit_optim PROPERTIES EXPORT_NAME optim)
-target_link_libraries(liekit_optim INTERFACE liekit::liekit)
+target_link_libraries(liekit_optim INTERFACE liekit::liekit Threads::Threads)
 set(LIEKIT_OPTIM_CHOLMOD OFF)
 if(LIEKIT_WITH_SUITESPARSE)
   include(liekitFindCHOLMOD)

@@ -7,7 +7,8 @@
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
 //             [--seed S] [--outliers FRACTION]
 //
-// --threads N is Ceres' num_threads; liekit's CHOLMOD threads follow OMP_NUM_THREADS.
+// --threads N is liekit's SparseOptions::num_threads (block evaluation and assembly) and Ceres'
+// num_threads; CHOLMOD's OpenMP threads follow OMP_NUM_THREADS and OMP_THREAD_LIMIT.
 // --factorization is CHOLMOD's for the liekit solver (auto: CHOLMOD's rule, optim/options.hpp).
 // --initial-radius is the first trust region of liekit's LM and of --solver ceres (Ceres'
 // initial_trust_region_radius; both strategies set mu = 1 / radius), by default liekit's
@@ -304,6 +305,7 @@ pg::PoseGraphOptions pose_graph_options(const Arguments& a) {
       a.init == "chordal" ? pg::Initialization::Chordal : pg::Initialization::GraphInitial;
   o.loss = make_loss(a.loss);
   o.solver.max_iterations = a.max_iterations;
+  o.solver.num_threads = a.threads;
   o.solver.initial_radius = a.initial_radius;
   o.solver.max_radius = std::max(o.solver.max_radius, a.initial_radius);
   o.solver.factorization = a.factorization == "supernodal" ? optim::CholmodFactorization::Supernodal

@@ -2,7 +2,7 @@
 """liekit's pose-graph solver against GTSAM on the same g2o files, in the same run.
 
     python3 benchmarks/posegraph_gtsam.py BUILD/benchmarks/posegraph FILE.g2o... \
-        [--python VENV/bin/python] [--reps 5] [--goal 0.8]
+        [--python VENV/bin/python] [--reps 5] [--goal 0.8] [--threads N]
 
 Both sides, one thread (OMP_NUM_THREADS=1; run the script under `taskset -c 1`), the same start
 (the file's initial guess: liekit `--init file`), the same objective (0.5 sum r^T Omega r with
@@ -15,6 +15,10 @@ optimize(); the median of --reps rounds, each round one run of every solver in t
 host whose speed drifts over a minute slows both sides alike). Final costs are each library's own evaluation of its
 objective at its own result (GTSAM's graph.error includes the prior, zero at the optimum to
 the digits printed).
+
+--threads N runs liekit with N threads (`--threads N`: block evaluation and assembly; CHOLMOD's
+OpenMP with OMP_NUM_THREADS=N); GTSAM's PyPI wheel is built without TBB, so it runs on one
+thread whatever N is (the table says so).
 
 GTSAM comes from PyPI (`python3 -m venv V && V/bin/pip install gtsam`), given by --python; where
 it cannot be imported the script says so and exits 0 (skipped). Exit status 1 when, on any
@@ -81,6 +85,7 @@ def main():
     p.add_argument("--python", default=sys.executable, help="a Python that can import gtsam")
     p.add_argument("--reps", type=int, default=5)
     p.add_argument("--goal", type=float, default=0.8, help="liekit time / GTSAM time at most")
+    p.add_argument("--threads", type=int, default=1, help="liekit's threads")
     a = p.parse_args()
 
     probe = subprocess.run([a.python, "-c", "import gtsam"], capture_output=True, text=True)
@@ -89,14 +94,19 @@ def main():
               f"({probe.stderr.strip().splitlines()[-1] if probe.stderr.strip() else 'no error'})")
         return 0
 
-    print("| file | liekit s (iterations) | GTSAM s (iterations) | liekit / GTSAM time "
+    mine_label = "liekit s (iterations)" if a.threads == 1 else \
+        f"liekit s (iterations), {a.threads} threads"
+    theirs_label = "GTSAM s (iterations)" if a.threads == 1 else \
+        "GTSAM s (iterations), one thread (wheel without TBB)"
+    print(f"| file | {mine_label} | {theirs_label} | liekit / GTSAM time "
           "| liekit final cost | GTSAM final cost | liekit default (chordal start) s, cost |")
     print("|---|---|---|---|---|---|---|")
     missed = []
     for path in a.files:
         name = os.path.basename(path)
-        rounds = [(liekit_run(a.exe, path, ["--init", "file"], 1), liekit_run(a.exe, path, [], 1),
-                   gtsam_run(a.python, path, 1)) for _ in range(a.reps)]
+        rounds = [(liekit_run(a.exe, path, ["--init", "file"], 1, a.threads),
+                   liekit_run(a.exe, path, [], 1, a.threads), gtsam_run(a.python, path, 1))
+                  for _ in range(a.reps)]
         mine, chordal, theirs = (median_of_rounds(list(r)) for r in zip(*rounds))
         ratio = mine["time_s"] / theirs["time_s"]
         print(f"| {name} | {mine['time_s']:.4f} ({mine['iterations']}) "

@@ -29,11 +29,14 @@ RUNS = [  # (label, arguments, weighting of the residual)
 ]
 
 
-def run(exe, path, args, reps):
+def run(exe, path, args, reps, threads=1):
+    """The tool's JSON with the median time of reps runs; threads > 1 passes --threads and lets
+    OpenMP (CHOLMOD) use as many."""
     results = []
+    extra = ["--threads", str(threads)] if threads > 1 else []
     for _ in range(reps):
-        out = subprocess.run([exe, path] + args, check=True, capture_output=True, text=True,
-                             env=dict(os.environ, OMP_NUM_THREADS="1"))
+        out = subprocess.run([exe, path] + args + extra, check=True, capture_output=True,
+                             text=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
         results.append(json.loads(out.stdout))
     best = results[0]
     best["time_s"] = statistics.median(r["time_s"] for r in results)

@@ -181,6 +181,10 @@ section_gtsam() {
   measure gtsam posegraph-gtsam-generated "${bench_env[@]}" "${pin[@]}" "$py" \
     benchmarks/posegraph_gtsam.py "$bin/posegraph" "${generated[@]}" "${large[@]}" \
     --python "$gtsam_py" --reps 3
+  # Two threads for liekit (both cores, no pinning); GTSAM's wheel has one.
+  measure gtsam posegraph-gtsam-threads env OMP_NUM_THREADS=2 OMP_THREAD_LIMIT=2 "$py" \
+    benchmarks/posegraph_gtsam.py "$bin/posegraph" "$data"/posegraph/*.g2o "${generated[@]}" \
+    --python "$gtsam_py" --reps 3 --threads 2
 }
 
 section_spline() {

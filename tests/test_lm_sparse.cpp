@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,8 @@
 #include "liekit/liekit.hpp"
 #include "liekit/optim/lm_dense.hpp"
 #include "liekit/optim/lm_sparse.hpp"
+#include "liekit/optim/loss.hpp"
+#include "liekit/optim/normal_equations.hpp"
 #include "liekit/optim/residuals.hpp"
 #include "liekit/posegraph/synthetic.hpp"
 #include "test_throws.hpp"
@@ -156,6 +159,91 @@ TEST(LmSparse, BackendsAndOrderingsAgree) {
     EXPECT_NEAR(s.final_cost, s0.final_cost, 1e-10 * s0.final_cost);
     EXPECT_LT(max_pose_difference(pg.x, reference.x), 1e-7);
   }
+}
+
+// Threads: the blocks are split into contiguous ranges, each summed into its own copy of H and
+// g.  The sums are those of one thread in another order, so H and g agree to rounding (a few
+// ulps of the largest entry: 1e-12 of it) and the solve takes the same path.  A Cauchy loss on
+// every third block puts the robust reweighting on the threads too; 7 threads for 59 edges
+// leaves ranges of 8 and 9 blocks, and 200 threads (more than blocks) are clamped.
+TEST(LmSparse, ThreadsAssembleTheSameSystemAndTakeTheSamePath) {
+  const auto g = graph<SE3d>(60, 11);
+  const auto robust = [](PoseGraph<SE3d>& pg) {
+    for (int k = 0; k < pg.problem.num_residual_blocks(); k += 3) {
+      pg.problem.set_loss(k, std::make_shared<optim::CauchyLoss>(1.0));
+    }
+  };
+  PoseGraph<SE3d> one(g, true);
+  robust(one);
+  optim::Evaluator e1(one.problem);
+  optim::detail::NormalEquations n1(e1);
+  Eigen::VectorXd r1;
+  ASSERT_TRUE(n1.assemble(e1, e1.gather(), r1, 1));
+  const double h_max =
+      Eigen::Map<const Eigen::VectorXd>(n1.values().data(), static_cast<long>(n1.values().size()))
+          .lpNorm<Eigen::Infinity>();
+  for (const int threads : {2, 7, 200}) {
+    SCOPED_TRACE(threads);
+    optim::detail::NormalEquations n(e1);
+    Eigen::VectorXd r;
+    ASSERT_TRUE(n.assemble(e1, e1.gather(), r, threads));
+    EXPECT_EQ(r, r1);  // each residual is computed once, by one thread
+    ASSERT_EQ(n.values().size(), n1.values().size());
+    for (std::size_t q = 0; q < n.values().size(); ++q) {
+      ASSERT_NEAR(n.values()[q], n1.values()[q], 1e-12 * h_max) << q;
+    }
+    EXPECT_LT((n.gradient() - n1.gradient()).lpNorm<Eigen::Infinity>(),
+              1e-12 * n1.gradient().lpNorm<Eigen::Infinity>());
+  }
+
+  // The robust cost does not settle to ftol = 1e-14 in 200 steps; 1e-12 is reached.
+  optim::SparseOptions options = tight_sparse();
+  options.ftol = 1e-12;
+  const optim::SparseSummary s1 = optim::solve_sparse(one.problem, options);
+  ASSERT_TRUE(s1.converged()) << s1.message;
+  for (const int threads : {2, 7}) {
+    SCOPED_TRACE(threads);
+    PoseGraph<SE3d> pg(g, true);
+    robust(pg);
+    optim::SparseOptions o = options;
+    o.num_threads = threads;
+    const optim::SparseSummary s = optim::solve_sparse(pg.problem, o);
+    ASSERT_TRUE(s.converged()) << s.message;
+    EXPECT_NEAR(s.iterations, s1.iterations, 1);  // the last step's ftol test is in the last bits
+    EXPECT_NEAR(s.final_cost, s1.final_cost, 1e-10 * s1.final_cost);
+    EXPECT_LT(max_pose_difference(pg.x, one.x), 1e-7);
+  }
+}
+
+// A block that fails on a worker thread fails the evaluation as on one thread; one that throws
+// has its exception rethrown to the caller once the threads have stopped (not std::terminate).
+TEST(LmSparse, ThreadsReportFailuresAndExceptionsOfBlocks) {
+  std::vector<R1d> x(40, scalar(7.0));
+  const auto build = [&](optim::Problem& problem, bool throws) {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const bool last = i + 1 == x.size();  // on the last thread's range
+      problem.add_analytic_residual<1>(
+          [last, throws](const R1d& v, Eigen::Matrix<double, 1, 1>& r,
+                         Eigen::Matrix<double, 1, 1>* J) {
+            if (last && throws) throw std::runtime_error("block 39 throws");
+            if (last) return false;
+            r(0) = v.coeffs()(0) - 1.0;
+            if (J) J->setOnes();
+            return true;
+          },
+          problem.add_variable(x[i]));
+    }
+  };
+  optim::SparseOptions o;
+  o.num_threads = 4;
+  optim::Problem failing;
+  build(failing, false);
+  EXPECT_EQ(optim::solve_sparse(failing, o).termination, optim::TerminationReason::UserFailure);
+  EXPECT_EQ(x.front().coeffs()(0), 7.0);
+  optim::Problem throwing;
+  build(throwing, true);
+  EXPECT_TRUE(ThrowsNaming<std::runtime_error>([&] { optim::solve_sparse(throwing, o); },
+                                               {"block 39 throws"}));
 }
 
 // The default backend, Auto, is CHOLMOD exactly when the program has it: built with
@@ -349,6 +437,9 @@ TEST(LmSparse, IterationCapAndOptionChecks) {
   bad = optim::SparseOptions();
   bad.ftol = -1;
   EXPECT_TRUE(rejects("ftol = -1"));
+  bad = optim::SparseOptions();
+  bad.num_threads = 0;
+  EXPECT_TRUE(rejects("num_threads must be >= 1"));
   bad = optim::SparseOptions();
   bad.linear_solver = Solver::EigenLDLT;
   bad.ordering = Ordering::Metis;

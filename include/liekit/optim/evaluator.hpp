@@ -1,12 +1,15 @@
 // A Problem as the solvers see it (optim/problem.hpp holds the types): a flat state, the tangent
 // layout of the free variables, and every residual block evaluated on a state, with its loss
-// applied (optim/loss.hpp).  `evaluate(problem, r, J)` gives r and the dense Jacobian at the
-// callers' values.
+// applied (optim/loss.hpp), on one thread or on several (contiguous ranges of blocks, one
+// std::thread each).  `evaluate(problem, r, J)` gives r and the dense Jacobian at the callers'
+// values.
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstddef>
+#include <exception>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -35,7 +38,6 @@ class Evaluator {
     state_size_ = s;
     tangent_dim_ = t;
     int row = 0;
-    std::size_t scratch = 0;
     for (int k = 0; k < problem.num_residual_blocks(); ++k) {
       const Problem::Block& b = problem.block(k);
       row_offset_.push_back(row);
@@ -44,10 +46,10 @@ class Evaluator {
       for (const int dof : b.function->tangent_sizes()) {
         size += static_cast<std::size_t>(b.function->num_residuals() * dof);
       }
-      scratch = std::max(scratch, size);
+      jacobian_size_ = std::max(jacobian_size_, size);
       max_arity_ = std::max(max_arity_, b.variables.size());
     }
-    jacobian_scratch_.resize(scratch);
+    scratch_.resize(1);
   }
 
   int state_size() const { return state_size_; }
@@ -109,29 +111,50 @@ class Evaluator {
   // left for the caller to test.
   template <class Sink>
   bool evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Sink&& sink) {
-    constexpr bool with_jacobians = !std::is_same_v<std::decay_t<Sink>, std::nullptr_t>;
     r.resize(num_residuals());
-    xs_.resize(max_arity_);
-    js_.resize(max_arity_);
-    for (int k = 0; k < problem_.num_residual_blocks(); ++k) {
-      const Problem::Block& b = problem_.block(k);
-      const int m = b.function->num_residuals();
-      std::size_t used = 0;
-      for (std::size_t i = 0; i < b.variables.size(); ++i) {
-        const int v = b.variables[i];
-        xs_[i] = x.data() + state_offset_[static_cast<std::size_t>(v)];
-        js_[i] = nullptr;
-        if (with_jacobians && tangent_offset(v) >= 0) {
-          js_[i] = jacobian_scratch_.data() + used;
-          used += static_cast<std::size_t>(m * problem_.variable(v).tangent_size);
-        }
-      }
-      double* rk = r.data() + row_offset(k);
-      if (!b.function->evaluate(xs_.data(), rk, js_.data())) return false;
-      if (b.loss) robustify(*b.loss, b, rk, js_.data());
-      if constexpr (with_jacobians) sink(k, static_cast<const double* const*>(js_.data()));
+    return evaluate_blocks(x, r, 0, problem_.num_residual_blocks(), scratch_[0], sink);
+  }
+
+  // The same on `threads` threads (the calling one and threads - 1 std::threads), thread t
+  // evaluating the t-th of that many contiguous ranges of blocks and passing each block as
+  // sink(t, k, J); null sink: residuals only.  Blocks must be safe to evaluate concurrently
+  // (ResidualFunction::evaluate is const; liekit's are).  An exception of a block is rethrown
+  // here once every thread has stopped.
+  template <class Sink>
+  bool evaluate_parallel(const Eigen::VectorXd& x, Eigen::VectorXd& r, int threads, Sink&& sink) {
+    constexpr bool with_jacobians = !std::is_same_v<std::decay_t<Sink>, std::nullptr_t>;
+    const int blocks = problem_.num_residual_blocks();
+    threads = std::clamp(threads, 1, std::max(blocks, 1));
+    r.resize(num_residuals());
+    if (scratch_.size() < static_cast<std::size_t>(threads)) {
+      scratch_.resize(static_cast<std::size_t>(threads));
     }
-    return true;
+    std::vector<char> ok(static_cast<std::size_t>(threads), 0);
+    std::vector<std::exception_ptr> error(static_cast<std::size_t>(threads));
+    const auto range = [&](int t) {
+      const std::size_t u = static_cast<std::size_t>(t);
+      const int begin = static_cast<int>(static_cast<long long>(blocks) * t / threads);
+      const int end = static_cast<int>(static_cast<long long>(blocks) * (t + 1) / threads);
+      try {
+        if constexpr (with_jacobians) {
+          ok[u] = evaluate_blocks(x, r, begin, end, scratch_[u],
+                                  [&](int k, const double* const* J) { sink(t, k, J); });
+        } else {
+          ok[u] = evaluate_blocks(x, r, begin, end, scratch_[u], nullptr);
+        }
+      } catch (...) {
+        error[u] = std::current_exception();
+      }
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(threads - 1));
+    for (int t = 1; t < threads; ++t) pool.emplace_back(range, t);
+    range(0);
+    for (std::thread& th : pool) th.join();
+    for (const std::exception_ptr& e : error) {
+      if (e) std::rethrow_exception(e);
+    }
+    return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
   }
 
   // r and the dense m x n Jacobian at x.
@@ -151,6 +174,42 @@ class Evaluator {
   }
 
  private:
+  // What one thread needs to evaluate blocks: their inputs and Jacobians.
+  struct Scratch {
+    std::vector<double> jacobians;
+    std::vector<const double*> xs;
+    std::vector<double*> js;
+  };
+
+  // Blocks [begin, end) at x into their rows of r (already sized), each then passed to sink.
+  template <class Sink>
+  bool evaluate_blocks(const Eigen::VectorXd& x, Eigen::VectorXd& r, int begin, int end, Scratch& s,
+                       Sink&& sink) const {
+    constexpr bool with_jacobians = !std::is_same_v<std::decay_t<Sink>, std::nullptr_t>;
+    s.xs.resize(max_arity_);
+    s.js.resize(max_arity_);
+    if constexpr (with_jacobians) s.jacobians.resize(jacobian_size_);
+    for (int k = begin; k < end; ++k) {
+      const Problem::Block& b = problem_.block(k);
+      const int m = b.function->num_residuals();
+      std::size_t used = 0;
+      for (std::size_t i = 0; i < b.variables.size(); ++i) {
+        const int v = b.variables[i];
+        s.xs[i] = x.data() + state_offset_[static_cast<std::size_t>(v)];
+        s.js[i] = nullptr;
+        if (with_jacobians && tangent_offset(v) >= 0) {
+          s.js[i] = s.jacobians.data() + used;
+          used += static_cast<std::size_t>(m * problem_.variable(v).tangent_size);
+        }
+      }
+      double* rk = r.data() + row_offset(k);
+      if (!b.function->evaluate(s.xs.data(), rk, s.js.data())) return false;
+      if (b.loss) robustify(*b.loss, b, rk, s.js.data());
+      if constexpr (with_jacobians) sink(k, static_cast<const double* const*>(s.js.data()));
+    }
+    return true;
+  }
+
   // r~ = w r, J~ = w J + 2 w' r (r^T J) in place (optim/loss.hpp).
   void robustify(const Loss& loss, const Problem::Block& b, double* r, double* const* J) const {
     const int m = b.function->num_residuals();
@@ -170,10 +229,8 @@ class Evaluator {
   const Problem& problem_;
   std::vector<int> state_offset_, tangent_offset_, row_offset_;
   int state_size_ = 0, tangent_dim_ = 0;
-  std::size_t max_arity_ = 0;
-  std::vector<double> jacobian_scratch_;
-  std::vector<const double*> xs_;
-  std::vector<double*> js_;
+  std::size_t max_arity_ = 0, jacobian_size_ = 0;
+  std::vector<Scratch> scratch_;  // one per thread, grown on demand
 };
 
 // r and the dense Jacobian (free variables, in order of addition) at the callers' values.

@@ -39,32 +39,34 @@ class NormalEquations {
   const Eigen::VectorXd& gradient() const { return g_; }
 
   // H and g at x, and r; false when a block fails.  Non-finite values are the caller's test.
-  bool assemble(Evaluator& e, const Eigen::VectorXd& x, Eigen::VectorXd& r) {
-    std::fill(values_.begin(), values_.end(), 0.0);
-    g_.setZero(n_);
-    const Problem& p = e.problem();
-    return e.evaluate(x, r, [&](int k, const double* const* J) {
-      const Problem::Block& b = p.block(k);
-      const int m = b.function->num_residuals();
-      const double* rk = r.data() + e.row_offset(k);
-      for (std::size_t i = 0; i < b.variables.size(); ++i) {
-        if (J[i] == nullptr) continue;
-        const int v = b.variables[i], d = p.variable(v).tangent_size;
-        g_.segment(e.tangent_offset(v), d).noalias() +=
-            block(J[i], m, d).transpose() * Eigen::Map<const Eigen::VectorXd>(rk, m);
-      }
-      for (const BlockPair& bp : block_pairs_[static_cast<std::size_t>(k)]) {
-        const Pair& pair = pairs_[static_cast<std::size_t>(bp.pair)];
-        const auto Ja = block(J[bp.i], m, pair.rows);
-        const auto Jb = block(J[bp.j], m, pair.cols);
-        const bool diagonal = bp.i == bp.j;
-        for (int c = 0; c < pair.cols; ++c) {
-          double* col = values_.data() + pair.column_start[static_cast<std::size_t>(c)];
-          const int len = diagonal ? c + 1 : pair.rows;
-          for (int q = 0; q < len; ++q) col[q] += Ja.col(q).dot(Jb.col(c));
-        }
-      }
+  // With threads > 1 the blocks are evaluated and summed on that many threads (each into its
+  // own copy of H and g, added up after): the same sums in another order, so equal to rounding.
+  bool assemble(Evaluator& e, const Eigen::VectorXd& x, Eigen::VectorXd& r, int threads = 1) {
+    threads = std::clamp(threads, 1, std::max(e.problem().num_residual_blocks(), 1));
+    if (threads == 1) {
+      std::fill(values_.begin(), values_.end(), 0.0);
+      g_.setZero(n_);
+      return e.evaluate(
+          x, r, [&](int k, const double* const* J) { add_block(e, k, J, r, values_.data(), g_); });
+    }
+    partial_values_.resize(static_cast<std::size_t>(threads));
+    partial_g_.resize(static_cast<std::size_t>(threads));
+    for (int t = 0; t < threads; ++t) {
+      partial_values_[static_cast<std::size_t>(t)].assign(values_.size(), 0.0);
+      partial_g_[static_cast<std::size_t>(t)].setZero(n_);
+    }
+    const bool ok = e.evaluate_parallel(x, r, threads, [&](int t, int k, const double* const* J) {
+      const std::size_t u = static_cast<std::size_t>(t);
+      add_block(e, k, J, r, partial_values_[u].data(), partial_g_[u]);
     });
+    std::swap(values_, partial_values_[0]);
+    std::swap(g_, partial_g_[0]);
+    for (int t = 1; t < threads; ++t) {
+      const std::vector<double>& v = partial_values_[static_cast<std::size_t>(t)];
+      for (std::size_t q = 0; q < values_.size(); ++q) values_[q] += v[q];
+      g_ += partial_g_[static_cast<std::size_t>(t)];
+    }
+    return ok;
   }
 
   void restore(std::vector<double> values, Eigen::VectorXd g) {
@@ -98,6 +100,32 @@ class NormalEquations {
   static long long key(int a, int b) {
     return (static_cast<long long>(a) << 32) | static_cast<unsigned>(b);
   }
+  // J^T J and J^T r of block k (Jacobians J, residuals at its rows of r) added into H and g.
+  void add_block(const Evaluator& e, int k, const double* const* J, const Eigen::VectorXd& r,
+                 double* H, Eigen::VectorXd& g) const {
+    const Problem& p = e.problem();
+    const Problem::Block& b = p.block(k);
+    const int m = b.function->num_residuals();
+    const double* rk = r.data() + e.row_offset(k);
+    for (std::size_t i = 0; i < b.variables.size(); ++i) {
+      if (J[i] == nullptr) continue;
+      const int v = b.variables[i], d = p.variable(v).tangent_size;
+      g.segment(e.tangent_offset(v), d).noalias() +=
+          block(J[i], m, d).transpose() * Eigen::Map<const Eigen::VectorXd>(rk, m);
+    }
+    for (const BlockPair& bp : block_pairs_[static_cast<std::size_t>(k)]) {
+      const Pair& pair = pairs_[static_cast<std::size_t>(bp.pair)];
+      const auto Ja = block(J[bp.i], m, pair.rows);
+      const auto Jb = block(J[bp.j], m, pair.cols);
+      const bool diagonal = bp.i == bp.j;
+      for (int c = 0; c < pair.cols; ++c) {
+        double* col = H + pair.column_start[static_cast<std::size_t>(c)];
+        const int len = diagonal ? c + 1 : pair.rows;
+        for (int q = 0; q < len; ++q) col[q] += Ja.col(q).dot(Jb.col(c));
+      }
+    }
+  }
+
   static Eigen::Map<const JacobianBlock<Eigen::Dynamic, Eigen::Dynamic>> block(const double* d,
                                                                                int m, int n) {
     return Eigen::Map<const JacobianBlock<Eigen::Dynamic, Eigen::Dynamic>>(d, m, n);
@@ -215,6 +243,8 @@ class NormalEquations {
   std::unordered_map<long long, int> pair_index_;
   std::vector<std::vector<BlockPair>> block_pairs_;
   Eigen::VectorXd g_;
+  std::vector<std::vector<double>> partial_values_;  // per thread, when assembled on several
+  std::vector<Eigen::VectorXd> partial_g_;
 };
 
 }  // namespace liekit::optim::detail

@@ -56,6 +56,10 @@ struct SparseOptions {
   SparseLinearSolver linear_solver = SparseLinearSolver::Auto;
   SparseOrdering ordering = SparseOrdering::Amd;
   CholmodFactorization factorization = CholmodFactorization::Auto;  // CHOLMOD only
+  // Threads that evaluate the residual blocks and assemble J^T J (std::thread; the blocks must
+  // be safe to evaluate concurrently, as liekit's are).  CHOLMOD's own threads are OpenMP's:
+  // OMP_NUM_THREADS / OMP_THREAD_LIMIT (docs/posegraph.md).
+  int num_threads = 1;
 };
 
 }  // namespace liekit::optim
