@@ -9,14 +9,14 @@ endif()
 
 option(LIEKIT_BENCH_NATIVE "Build the benchmarks with -O3 -march=native" ON)
 # A build that checks that the benchmarks compile and run, not one to measure with (preset unit,
-# Clang): -O1, which Clang compiles in 0.37 to 0.55 of GCC's -O3 time on the largest of them
+# Clang): -O0, which Clang compiles in 0.46 (bench_spline) and 0.82 (posegraph) of its -O1 time
 # (docs/architecture.md).  The figures come from scripts/figures.sh's own Release build.
-option(LIEKIT_BENCH_SMOKE_BUILD "Build the benchmarks at -O1, to run them as smoke tests only" OFF)
+option(LIEKIT_BENCH_SMOKE_BUILD "Build the benchmarks at -O0, to run them as smoke tests only" OFF)
 
-# -O3 -march=native on a benchmark target (LIEKIT_BENCH_NATIVE), or -O1 (LIEKIT_BENCH_SMOKE_BUILD).
+# -O3 -march=native on a benchmark target (LIEKIT_BENCH_NATIVE), or -O0 (LIEKIT_BENCH_SMOKE_BUILD).
 function(liekit_native_flags target)
   if(LIEKIT_BENCH_SMOKE_BUILD AND NOT MSVC)
-    target_compile_options(${target} PRIVATE -O1)
+    target_compile_options(${target} PRIVATE -O0)
   elseif(LIEKIT_BENCH_NATIVE AND NOT MSVC)
     target_compile_options(${target} PRIVATE -O3 -march=native)
     # GCC 12 reports -Wmaybe-uninitialized inside its own avx512fintrin.h (the _mm512_undefined_*
