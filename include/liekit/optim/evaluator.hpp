@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <exception>
+#include <system_error>
 #include <thread>
 #include <type_traits>
 #include <vector>
@@ -148,7 +149,13 @@ class Evaluator {
     };
     std::vector<std::thread> pool;
     pool.reserve(static_cast<std::size_t>(threads - 1));
-    for (int t = 1; t < threads; ++t) pool.emplace_back(range, t);
+    int started = 1;
+    try {
+      for (; started < threads; ++started) pool.emplace_back(range, started);
+    } catch (const std::system_error&) {
+      // no thread to be had (a process limit): the ranges left run on this one
+    }
+    for (int t = started; t < threads; ++t) range(t);
     range(0);
     for (std::thread& th : pool) th.join();
     for (const std::exception_ptr& e : error) {
