@@ -14,6 +14,11 @@
 //
 // Graphs: benchmarks/graphs.hpp (bench_ceres' two: 500 poses, 25 per lap; 0: a closure at every
 // pose one lap back, 1: closures at 20 % of the poses).
+//
+// assemble/N/T and residuals/N/T time one assembly of J^T J and J^T r (what each accepted step
+// costs besides the factorization) and one evaluation of the residuals alone (each trial step)
+// on a synthetic SE3 graph of N poses (closures at 20 %), on T threads started whatever N: where
+// a second thread pays for its start (SparseOptions::min_blocks_per_thread).
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
 
@@ -24,6 +29,7 @@
 #include "graphs.hpp"
 #include "liekit/ceres.hpp"
 #include "liekit/optim/lm_sparse.hpp"
+#include "liekit/optim/normal_equations.hpp"
 #include "liekit/optim/residuals.hpp"
 
 namespace {
@@ -117,6 +123,63 @@ void liekit_lm(benchmark::State& state, Backend backend) {
   state.SetLabel(s.linear_solver);
 }
 
+// A synthetic graph of `poses` poses as an optim::Problem over `x`, the first pose constant.
+optim::Problem synthetic_problem(int poses, std::vector<SE3d>& x) {
+  liekit::posegraph::SyntheticOptions opt;
+  opt.num_poses = poses;
+  opt.poses_per_lap = 25;
+  opt.loop_closure_fraction = 0.2;
+  opt.seed = 3;
+  const auto g = liekit::posegraph::make_synthetic_graph<SE3d>(opt);
+  x = g.initial;
+  optim::Problem problem;
+  std::vector<optim::Var<SE3d>> v;
+  for (SE3d& xi : x) v.push_back(problem.add_variable(xi));
+  for (const auto& e : g.edges) {
+    optim::add_relative_pose(problem, v[static_cast<std::size_t>(e.i)],
+                             v[static_cast<std::size_t>(e.j)], e.measurement, e.sqrt_information);
+  }
+  problem.set_constant(v[0]);
+  return problem;
+}
+
+void assemble(benchmark::State& state) {
+  std::vector<SE3d> poses;
+  const optim::Problem problem = synthetic_problem(static_cast<int>(state.range(0)), poses);
+  optim::Evaluator e(problem);
+  optim::detail::NormalEquations normal(e);
+  const Eigen::VectorXd x = e.gather();
+  Eigen::VectorXd r;
+  const int threads = static_cast<int>(state.range(1));
+  for (auto _ : state) {
+    if (!normal.assemble(e, x, r, threads)) state.SkipWithError("a block failed");
+    benchmark::DoNotOptimize(normal.values().data());
+  }
+  state.counters["blocks"] = problem.num_residual_blocks();
+}
+
+void residuals(benchmark::State& state) {
+  std::vector<SE3d> poses;
+  const optim::Problem problem = synthetic_problem(static_cast<int>(state.range(0)), poses);
+  optim::Evaluator e(problem);
+  const Eigen::VectorXd x = e.gather();
+  Eigen::VectorXd r;
+  const int threads = static_cast<int>(state.range(1));
+  for (auto _ : state) {
+    if (!e.evaluate_parallel(x, r, threads, nullptr)) state.SkipWithError("a block failed");
+    benchmark::DoNotOptimize(r.data());
+  }
+  state.counters["blocks"] = problem.num_residual_blocks();
+}
+
+void sizes_and_threads(benchmark::internal::Benchmark* b) {
+  b->ArgsProduct({{8, 32, 64, 128, 256, 1024, 4096}, {1, 2}})
+      ->UseRealTime()
+      ->Unit(benchmark::kMicrosecond);
+}
+
+BENCHMARK(assemble)->Apply(sizes_and_threads);
+BENCHMARK(residuals)->Apply(sizes_and_threads);
 BENCHMARK(ceres_lm)->Apply(liekit_bench::solve_arguments);
 BENCHMARK_CAPTURE(liekit_lm, cholmod_auto, Backend::CholmodAuto)
     ->Apply(liekit_bench::solve_arguments);

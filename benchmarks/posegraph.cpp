@@ -7,8 +7,9 @@
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
 //             [--seed S] [--outliers FRACTION]
 //
-// --threads N is liekit's SparseOptions::num_threads (block evaluation and assembly) and Ceres'
-// num_threads; CHOLMOD's OpenMP threads follow OMP_NUM_THREADS and OMP_THREAD_LIMIT.
+// --threads N is liekit's SparseOptions::num_threads (block evaluation and assembly, started
+// only for every min_blocks_per_thread blocks) and Ceres' num_threads; "threads" in the output is
+// how many ran.  CHOLMOD's OpenMP threads follow OMP_NUM_THREADS and OMP_THREAD_LIMIT.
 // --factorization is CHOLMOD's for the liekit solver (auto: CHOLMOD's rule, optim/options.hpp).
 // --initial-radius is the first trust region of liekit's LM and of --solver ceres (Ceres'
 // initial_trust_region_radius; both strategies set mu = 1 / radius), by default liekit's
@@ -320,11 +321,12 @@ struct Outcome {
   int iterations = 0;
   std::string termination;
   bool converged = false;
+  int threads = 1;  // that evaluated the blocks (liekit: SparseSummary::num_threads)
 };
 
 Outcome outcome_of(const ceres::Solver::Summary& s) {
   return {static_cast<int>(s.iterations.size()) - 1, s.message,
-          s.termination_type == ceres::CONVERGENCE};
+          s.termination_type == ceres::CONVERGENCE, s.num_threads_used};
 }
 
 // The Problem of pg::solve handed to Ceres (through optim::to_ceres), from the same start.
@@ -361,7 +363,7 @@ int run(const Arguments& a) {
     pg::PoseGraphSolution<G> solution = pg::solve(graph, options);
     x = std::move(solution.poses);
     outcome = {solution.summary.iterations, solution.summary.message,
-               optim::converged(solution.summary.termination)};
+               optim::converged(solution.summary.termination), solution.summary.num_threads};
   } else {
     x = pg::initial_poses(graph, options.initialization);
     outcome = a.solver == "ceres" ? solve_with_ceres(graph, options, x, a)
@@ -378,12 +380,12 @@ int run(const Arguments& a) {
       "%s, "
       "\"init\": %s, \"initial_cost\": %.10g, \"final_cost\": %.10g, \"initial_sesync_cost\": "
       "%.10g, \"sesync_cost\": %.10g, \"outliers\": %d, \"iterations\": %d, \"time_s\": %.6f, "
-      "\"termination\": %s, \"converged\": %s}\n",
+      "\"termination\": %s, \"converged\": %s, \"threads\": %d}\n",
       json_string(a.file).c_str(), G::PointDim, graph.num_poses(), graph.edges.size(),
       json_string(a.solver).c_str(), json_string(a.objective).c_str(), json_string(a.init).c_str(),
       initial_cost, final_cost, initial_sesync, pg::sesync_cost(graph, x), outliers,
       outcome.iterations, seconds, json_string(outcome.termination).c_str(),
-      outcome.converged ? "true" : "false");
+      outcome.converged ? "true" : "false", outcome.threads);
   return 0;
 }
 

@@ -161,11 +161,88 @@ TEST(LmSparse, BackendsAndOrderingsAgree) {
   }
 }
 
+// H and g assembled block by block equal J^T J and J^T r of the dense Jacobian
+// (Evaluator::evaluate_dense), column by column through H's multiply.  Sums of the same products
+// in another order: equal to a few ulps of H's largest entry (1e-13 of it); a misplaced or
+// missing entry is of the order of the entries.
+void expect_assembly_is_jtj(const optim::Problem& problem) {
+  optim::Evaluator e(problem);
+  optim::detail::NormalEquations normal(e);
+  const Eigen::VectorXd x = e.gather();
+  Eigen::VectorXd r, r_dense;
+  Eigen::MatrixXd J;
+  ASSERT_TRUE(normal.assemble(e, x, r));
+  ASSERT_TRUE(e.evaluate_dense(x, r_dense, &J));
+  EXPECT_EQ(r, r_dense);
+  const Eigen::MatrixXd H = J.transpose() * J;
+  const double scale = H.lpNorm<Eigen::Infinity>();
+  ASSERT_GT(scale, 0.0);
+  for (int c = 0; c < normal.size(); ++c) {
+    const Eigen::VectorXd column = normal.multiply(Eigen::VectorXd::Unit(normal.size(), c));
+    ASSERT_LT((column - H.col(c)).lpNorm<Eigen::Infinity>(), 1e-13 * scale) << "column " << c;
+  }
+  const Eigen::VectorXd g = J.transpose() * r_dense;
+  EXPECT_LT((normal.gradient() - g).lpNorm<Eigen::Infinity>(), 1e-13 * g.lpNorm<Eigen::Infinity>());
+}
+
+// The three kernels of the assembly: SE3 blocks (6 x 6 products of 6 rows), SE2 (3 x 3) and any
+// other shape (1-row residuals on a pose's scalar companion and on pairs of scalars).
+TEST(LmSparse, AssemblyIsJtJForEveryBlockShape) {
+  {
+    SCOPED_TRACE("SE3");
+    const PoseGraph<SE3d> pg(graph<SE3d>(30, 5), true);
+    expect_assembly_is_jtj(pg.problem);
+  }
+  {
+    SCOPED_TRACE("SE2");
+    const PoseGraph<SE2d> pg(graph<SE2d>(30, 5), true);
+    expect_assembly_is_jtj(pg.problem);
+  }
+  SCOPED_TRACE("mixed shapes");
+  std::vector<SE3d> poses = graph<SE3d>(12, 5).initial;
+  std::vector<R1d> s(poses.size(), scalar(0.5));
+  optim::Problem problem;
+  std::vector<optim::Var<SE3d>> pv;
+  std::vector<optim::Var<R1d>> sv;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    pv.push_back(problem.add_variable(poses[i]));
+    sv.push_back(problem.add_variable(s[i]));
+  }
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    // r = s_i |t_i|^2 - 1 (1 x 6 and 1 x 1 blocks), and r = s_i - 2 s_{i+1} (1 x 1 pairs)
+    problem.add_analytic_residual<1>(
+        [](const SE3d& X, const R1d& v, Eigen::Matrix<double, 1, 1>& r,
+           Eigen::Matrix<double, 1, 6>* Jx, Eigen::Matrix<double, 1, 1>* Js) {
+          const Eigen::Vector3d t = X.translation();
+          r(0) = v.coeffs()(0) * t.squaredNorm() - 1.0;
+          if (Jx) {  // d t / d(delta) = R [I 0] for x (+) delta = x exp(delta)
+            Jx->setZero();
+            Jx->leftCols<3>() = 2.0 * v.coeffs()(0) * t.transpose() * X.rotation_matrix();
+          }
+          if (Js) (*Js)(0) = t.squaredNorm();
+          return true;
+        },
+        pv[i], sv[i]);
+    const std::size_t j = (i + 1) % poses.size();
+    problem.add_analytic_residual<1>(
+        [](const R1d& a, const R1d& b, Eigen::Matrix<double, 1, 1>& r,
+           Eigen::Matrix<double, 1, 1>* Ja, Eigen::Matrix<double, 1, 1>* Jb) {
+          r(0) = a.coeffs()(0) - 2.0 * b.coeffs()(0);
+          if (Ja) (*Ja)(0) = 1.0;
+          if (Jb) (*Jb)(0) = -2.0;
+          return true;
+        },
+        sv[i], sv[j]);
+  }
+  problem.set_constant(pv[0]);
+  expect_assembly_is_jtj(problem);
+}
+
 // Threads: the blocks are split into contiguous ranges, each summed into its own copy of H and
 // g.  The sums are those of one thread in another order, so H and g agree to rounding (a few
 // ulps of the largest entry: 1e-12 of it) and the solve takes the same path.  A Cauchy loss on
-// every third block puts the robust reweighting on the threads too; 7 threads for 59 edges
-// leaves ranges of 8 and 9 blocks, and 200 threads (more than blocks) are clamped.
+// every third block puts the robust reweighting on the threads too; 7 threads for 99 blocks
+// leaves ranges of 14 and 15 blocks, and 200 threads (more than blocks) are clamped.
 TEST(LmSparse, ThreadsAssembleTheSameSystemAndTakeTheSamePath) {
   const auto g = graph<SE3d>(60, 11);
   const auto robust = [](PoseGraph<SE3d>& pg) {
@@ -207,12 +284,28 @@ TEST(LmSparse, ThreadsAssembleTheSameSystemAndTakeTheSamePath) {
     robust(pg);
     optim::SparseOptions o = options;
     o.num_threads = threads;
+    o.min_blocks_per_thread = 8;
     const optim::SparseSummary s = optim::solve_sparse(pg.problem, o);
     ASSERT_TRUE(s.converged()) << s.message;
+    EXPECT_EQ(s.num_threads, threads);
     EXPECT_NEAR(s.iterations, s1.iterations, 1);  // the last step's ftol test is in the last bits
     EXPECT_NEAR(s.final_cost, s1.final_cost, 1e-10 * s1.final_cost);
     EXPECT_LT(max_pose_difference(pg.x, one.x), 1e-7);
   }
+}
+
+// A solve starts a thread only for every min_blocks_per_thread blocks: by default (256) none of
+// the 99 blocks of this graph; with 40 per thread two of the three asked for.
+TEST(LmSparse, ThreadsStartOnlyForEnoughBlocks) {
+  PoseGraph<SE3d> pg(graph<SE3d>(60, 11), true);
+  ASSERT_EQ(pg.problem.num_residual_blocks(), 99);
+  optim::SparseOptions o;
+  o.num_threads = 3;
+  EXPECT_EQ(optim::solve_sparse(pg.problem, o).num_threads, 1);
+  o.min_blocks_per_thread = 40;
+  EXPECT_EQ(optim::solve_sparse(pg.problem, o).num_threads, 2);
+  o.min_blocks_per_thread = 1;
+  EXPECT_EQ(optim::solve_sparse(pg.problem, o).num_threads, 3);
 }
 
 // A block that fails on a worker thread fails the evaluation as on one thread; one that throws
@@ -236,6 +329,7 @@ TEST(LmSparse, ThreadsReportFailuresAndExceptionsOfBlocks) {
   };
   optim::SparseOptions o;
   o.num_threads = 4;
+  o.min_blocks_per_thread = 10;
   optim::Problem failing;
   build(failing, false);
   EXPECT_EQ(optim::solve_sparse(failing, o).termination, optim::TerminationReason::UserFailure);
@@ -439,7 +533,10 @@ TEST(LmSparse, IterationCapAndOptionChecks) {
   EXPECT_TRUE(rejects("ftol = -1"));
   bad = optim::SparseOptions();
   bad.num_threads = 0;
-  EXPECT_TRUE(rejects("num_threads must be >= 1"));
+  EXPECT_TRUE(rejects("num_threads and min_blocks_per_thread must be >= 1, got 0 and 256"));
+  bad = optim::SparseOptions();
+  bad.min_blocks_per_thread = 0;
+  EXPECT_TRUE(rejects("got 1 and 0"));
   bad = optim::SparseOptions();
   bad.linear_solver = Solver::EigenLDLT;
   bad.ordering = Ordering::Metis;

@@ -1,7 +1,7 @@
 // Sparse Levenberg-Marquardt for large Problems (pose graphs, bundle adjustment): the normal
 // equations (J^T J + mu D) delta = -J^T r assembled block by block from the residual blocks,
 // mu = 1 / Delta as Ceres' LEVENBERG_MARQUARDT strategy does (reference notes 17.2), factorized
-// by sparse Cholesky.  SparseOptions::num_threads threads evaluate the blocks and assemble.
+// by sparse Cholesky.  Up to SparseOptions::num_threads threads evaluate the blocks and assemble.
 //
 //   Step.  D = diag(J^T J) clamped to [min_diagonal, max_diagonal]; the step solves
 //          (H + D / Delta) delta = -g with H = J^T J, g = J^T r, and is taken as x (+) delta.
@@ -50,7 +50,9 @@ inline void validate(const SparseOptions& o) {
           "ftol, gtol and xtol must be >= 0, got ftol = ", o.ftol, ", gtol = ", o.gtol,
           ", xtol = ", o.xtol);
   require(o.max_iterations >= 0, "optim::lm_sparse", "max_iterations must be >= 0");
-  require(o.num_threads >= 1, "optim::lm_sparse", "num_threads must be >= 1, got ", o.num_threads);
+  require(o.num_threads >= 1 && o.min_blocks_per_thread >= 1, "optim::lm_sparse",
+          "num_threads and min_blocks_per_thread must be >= 1, got ", o.num_threads, " and ",
+          o.min_blocks_per_thread);
   require(o.min_radius > 0 && o.min_radius <= o.initial_radius &&
               o.initial_radius <= o.max_radius && std::isfinite(o.max_radius),
           "optim::lm_sparse",
@@ -74,6 +76,8 @@ class SparseLm {
         evaluator_(problem),
         normal_(evaluator_),
         cholesky_(make_cholesky(options.linear_solver, options.ordering, options.factorization)),
+        threads_(std::clamp(problem.num_residual_blocks() / options.min_blocks_per_thread, 1,
+                            options.num_threads)),
         radius_(options.initial_radius),
         step_(normal_.size(), 1) {}
 
@@ -93,6 +97,7 @@ class SparseLm {
     summary_.message = stop.message;
     summary_.final_cost = cost_;
     summary_.linear_solver = cholesky_->name();
+    summary_.num_threads = threads_;
     summary_.elapsed_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start_).count();
     return std::move(summary_);
@@ -102,7 +107,7 @@ class SparseLm {
   std::optional<Stop> start() {
     x_ = evaluator_.gather();
     summary_.num_residual_evaluations = summary_.num_jacobian_evaluations = 1;
-    if (!normal_.assemble(evaluator_, x_, r_, options_.num_threads)) {
+    if (!normal_.assemble(evaluator_, x_, r_, threads_)) {
       return Stop{TerminationReason::UserFailure, "a residual failed at the initial point"};
     }
     if (!r_.allFinite()) {
@@ -171,7 +176,7 @@ class SparseLm {
   // The cost at a trial point; +inf where r cannot be evaluated or is not finite.
   double trial_cost(const Eigen::VectorXd& x_trial) {
     ++summary_.num_residual_evaluations;
-    if (evaluator_.evaluate_parallel(x_trial, r_trial_, options_.num_threads, nullptr) &&
+    if (evaluator_.evaluate_parallel(x_trial, r_trial_, threads_, nullptr) &&
         r_trial_.allFinite()) {
       return 0.5 * r_trial_.squaredNorm();
     }
@@ -184,8 +189,7 @@ class SparseLm {
     ++summary_.num_jacobian_evaluations;
     std::vector<double> h_saved = normal_.values();
     Eigen::VectorXd g_saved = normal_.gradient(), r_saved = r_;
-    if (normal_.assemble(evaluator_, x_trial, r_, options_.num_threads) && r_.allFinite() &&
-        finite_system()) {
+    if (normal_.assemble(evaluator_, x_trial, r_, threads_) && r_.allFinite() && finite_system()) {
       return true;
     }
     normal_.restore(std::move(h_saved), std::move(g_saved));
@@ -233,6 +237,7 @@ class SparseLm {
   Evaluator evaluator_;
   NormalEquations normal_;
   const std::unique_ptr<Cholesky> cholesky_;
+  const int threads_;
   double cost_ = std::numeric_limits<double>::quiet_NaN();
   double radius_, nu_ = 2.0;
   Eigen::VectorXd x_, r_, r_trial_;

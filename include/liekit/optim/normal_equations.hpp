@@ -115,14 +115,31 @@ class NormalEquations {
     }
     for (const BlockPair& bp : block_pairs_[static_cast<std::size_t>(k)]) {
       const Pair& pair = pairs_[static_cast<std::size_t>(bp.pair)];
-      const auto Ja = block(J[bp.i], m, pair.rows);
-      const auto Jb = block(J[bp.j], m, pair.cols);
-      const bool diagonal = bp.i == bp.j;
-      for (int c = 0; c < pair.cols; ++c) {
-        double* col = H + pair.column_start[static_cast<std::size_t>(c)];
-        const int len = diagonal ? c + 1 : pair.rows;
-        for (int q = 0; q < len; ++q) col[q] += Ja.col(q).dot(Jb.col(c));
+      // The blocks of pose graphs get fixed-size products (SE3: 6 x 6 from 6 rows, SE2: 3 x 3),
+      // which the compiler unrolls and vectorizes; any other shape the dynamic one.
+      if (m == 6 && pair.rows == 6 && pair.cols == 6) {
+        add_pair<6, 6, 6>(J[bp.i], J[bp.j], m, pair, bp.i == bp.j, H);
+      } else if (m == 3 && pair.rows == 3 && pair.cols == 3) {
+        add_pair<3, 3, 3>(J[bp.i], J[bp.j], m, pair, bp.i == bp.j, H);
+      } else {
+        add_pair<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>(J[bp.i], J[bp.j], m, pair,
+                                                                 bp.i == bp.j, H);
       }
+    }
+  }
+
+  // Ja^T Jb (Ja, Jb row-major M x R and M x C) added into the pair's block of H; of a diagonal
+  // block only the upper triangle, which is all H stores.
+  template <int M, int R, int C>
+  static void add_pair(const double* a, const double* b, int m, const Pair& pair, bool diagonal,
+                       double* H) {
+    const Eigen::Map<const JacobianBlock<M, R>> Ja(a, m, pair.rows);
+    const Eigen::Map<const JacobianBlock<M, C>> Jb(b, m, pair.cols);
+    const Eigen::Matrix<double, R, C> P = Ja.transpose().lazyProduct(Jb);
+    for (int c = 0; c < pair.cols; ++c) {
+      double* col = H + pair.column_start[static_cast<std::size_t>(c)];
+      const int len = diagonal ? c + 1 : pair.rows;
+      for (int q = 0; q < len; ++q) col[q] += P(q, c);
     }
   }
 

@@ -60,6 +60,11 @@ struct SparseOptions {
   // be safe to evaluate concurrently, as liekit's are).  CHOLMOD's own threads are OpenMP's:
   // OMP_NUM_THREADS / OMP_THREAD_LIMIT (docs/posegraph.md).
   int num_threads = 1;
+  // A solve runs min(num_threads, blocks / min_blocks_per_thread) threads, at least one: a
+  // second thread costs about 80 us per assembly (its start and join, its copy of H), the work
+  // of some 150 SE3 pose-graph blocks (bench_lm_sparse's assemble rows), so two pay from about
+  // 300 blocks.  Lower it for costly blocks.
+  int min_blocks_per_thread = 256;
 };
 
 }  // namespace liekit::optim

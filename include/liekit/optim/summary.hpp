@@ -91,6 +91,7 @@ struct SparseSummary : Summary {
   int num_rejected_steps = 0;         // steps with rho too small or a failed evaluation
   int num_failed_factorizations = 0;  // H + mu D not positive definite
   int num_factorizations = 0;
+  int num_threads = 1;        // that evaluated and assembled (SparseOptions::min_blocks_per_thread)
   std::string linear_solver;  // the backend and ordering that ran (never "Auto")
 };
 
