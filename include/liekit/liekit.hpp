@@ -8,6 +8,7 @@
 #include "s3.hpp"
 #include "se2.hpp"
 #include "se3.hpp"
+#include "sek3.hpp"
 #include "so2.hpp"
 #include "so3.hpp"
 #include "u1.hpp"
