@@ -71,9 +71,9 @@ CeresRun solve_ceres(const liekit::posegraph::Graph<SE3d>& g) {
   return {summary.final_cost, static_cast<int>(summary.iterations.size()) - 1};
 }
 
-optim::SparseSummary solve_liekit(const liekit::posegraph::Graph<SE3d>& g,
-                                  const optim::SparseOptions& options) {
-  std::vector<SE3d> x = g.initial;
+// The graph as an optim::Problem over x (set to its initial poses), the first pose constant.
+optim::Problem pose_problem(const liekit::posegraph::Graph<SE3d>& g, std::vector<SE3d>& x) {
+  x = g.initial;
   optim::Problem problem;
   std::vector<optim::Var<SE3d>> v;
   for (SE3d& xi : x) v.push_back(problem.add_variable(xi));
@@ -82,6 +82,13 @@ optim::SparseSummary solve_liekit(const liekit::posegraph::Graph<SE3d>& g,
                              v[static_cast<std::size_t>(e.j)], e.measurement, e.sqrt_information);
   }
   problem.set_constant(v[0]);
+  return problem;
+}
+
+optim::SparseSummary solve_liekit(const liekit::posegraph::Graph<SE3d>& g,
+                                  const optim::SparseOptions& options) {
+  std::vector<SE3d> x;
+  optim::Problem problem = pose_problem(g, x);
   return optim::solve_sparse(problem, options);
 }
 
@@ -123,24 +130,14 @@ void liekit_lm(benchmark::State& state, Backend backend) {
   state.SetLabel(s.linear_solver);
 }
 
-// A synthetic graph of `poses` poses as an optim::Problem over `x`, the first pose constant.
+// A synthetic graph of `poses` poses as an optim::Problem over `x`.
 optim::Problem synthetic_problem(int poses, std::vector<SE3d>& x) {
   liekit::posegraph::SyntheticOptions opt;
   opt.num_poses = poses;
   opt.poses_per_lap = 25;
   opt.loop_closure_fraction = 0.2;
   opt.seed = 3;
-  const auto g = liekit::posegraph::make_synthetic_graph<SE3d>(opt);
-  x = g.initial;
-  optim::Problem problem;
-  std::vector<optim::Var<SE3d>> v;
-  for (SE3d& xi : x) v.push_back(problem.add_variable(xi));
-  for (const auto& e : g.edges) {
-    optim::add_relative_pose(problem, v[static_cast<std::size_t>(e.i)],
-                             v[static_cast<std::size_t>(e.j)], e.measurement, e.sqrt_information);
-  }
-  problem.set_constant(v[0]);
-  return problem;
+  return pose_problem(liekit::posegraph::make_synthetic_graph<SE3d>(opt), x);
 }
 
 void assemble(benchmark::State& state) {
