@@ -230,15 +230,11 @@ struct SEK3Kernel {
     return c;
   }
   static void normalize(Coeffs& x) { x.template tail<4>() /= x.template tail<4>().norm(); }
-  // q and -q store the same element; qw >= 0 is the canonical one (what Ceres sees).
-  static void canonicalize(Coeffs& x) {
-    if (x(RepSize - 1) < S(0)) x.template tail<4>() = -x.template tail<4>();
-  }
+  // q and -q store the same element (detail/rotation.hpp).
+  static void canonicalize(Coeffs& x) { detail::canonicalize_quaternion_tail(x); }
   template <class X, class Y, class Real>
   static bool is_approx(const X& x, const Y& y, const Real& tol) {
-    Coeffs flipped = y;
-    flipped.template tail<4>() = -flipped.template tail<4>();
-    return x.isApprox(y, S(tol)) || x.isApprox(flipped, S(tol));
+    return detail::is_approx_either_quaternion_sign(x, y, tol);
   }
 };
 

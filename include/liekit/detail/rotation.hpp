@@ -63,6 +63,21 @@ LIEKIT_ALWAYS_INLINE Eigen::Matrix<S, 4, 1> quaternion_exp(const Vector3<S>& w,
                                 k.half_sin_over * w(2), k.half_cos);
 }
 
+// Groups that store a unit quaternion in their last four coefficients (SE3, SE_K(3)): q and -q
+// store the same element.  qw >= 0 is the canonical one (what Ceres sees); two coefficient
+// vectors are close when they are with either sign of the second's quaternion.
+template <class Coeffs>
+void canonicalize_quaternion_tail(Coeffs& x) {
+  if (x(x.size() - 1) < typename Coeffs::Scalar(0)) x.template tail<4>() = -x.template tail<4>();
+}
+template <class X, class Y, class Real>
+bool is_approx_either_quaternion_sign(const X& x, const Y& y, const Real& tol) {
+  using S = typename X::Scalar;
+  typename Y::PlainObject flipped = y;
+  flipped.template tail<4>() = -flipped.template tail<4>();
+  return x.isApprox(y, S(tol)) || x.isApprox(flipped, S(tol));
+}
+
 // R(q) p for a unit quaternion stored (x, y, z, w):  p + w t + u x t,  t = 2 u x p (u the
 // vector part).  Written on the loaded scalars: faster than Eigen's operator* through a Map,
 // whose unaligned quaternion loads the compiler does not fold.
