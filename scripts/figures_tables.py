@@ -210,8 +210,9 @@ def ode(exe, args):
 
 
 def lmsparse(exe, args):
-    report = run_benchmark(exe, args or ["--benchmark_repetitions=5",
-                                         "--benchmark_min_time=0.5"])
+    # the solves only (the assemble and residuals rows are posegraph.md's measurement of threads)
+    report = run_benchmark(exe, args or ["--benchmark_repetitions=5", "--benchmark_min_time=0.5",
+                                         "--benchmark_filter=^(ceres|liekit)_lm/"])
     t, reps = collect(report, "real_time")
     spec = [("Ceres LM, SPARSE_NORMAL_CHOLESKY", "ceres_lm"),
             ("liekit, CHOLMOD `Auto` (default)", "liekit_lm/cholmod_auto"),
