@@ -135,11 +135,20 @@ class NormalEquations {
                        double* H) {
     const Eigen::Map<const JacobianBlock<M, R>> Ja(a, m, pair.rows);
     const Eigen::Map<const JacobianBlock<M, C>> Jb(b, m, pair.cols);
-    const Eigen::Matrix<double, R, C> P = Ja.transpose().lazyProduct(Jb);
+    if constexpr (R == Eigen::Dynamic) {
+      // entry by entry: a dynamic product would allocate for every pair of every block
+      scatter(pair, diagonal, H, [&](int q, int c) { return Ja.col(q).dot(Jb.col(c)); });
+    } else {
+      const Eigen::Matrix<double, R, C> P = Ja.transpose().lazyProduct(Jb);
+      scatter(pair, diagonal, H, [&](int q, int c) { return P(q, c); });
+    }
+  }
+  template <class Entry>
+  static void scatter(const Pair& pair, bool diagonal, double* H, Entry&& entry) {
     for (int c = 0; c < pair.cols; ++c) {
       double* col = H + pair.column_start[static_cast<std::size_t>(c)];
       const int len = diagonal ? c + 1 : pair.rows;
-      for (int q = 0; q < len; ++q) col[q] += P(q, c);
+      for (int q = 0; q < len; ++q) col[q] += entry(q, c);
     }
   }
 
