@@ -3,14 +3,15 @@
 //   posegraph FILE.g2o [--solver liekit|ceres|ceres-example] [--objective liekit|sesync]
 //             [--init chordal|file] [--loss none|huber:D|cauchy:C] [--out OUT.g2o]
 //             [--threads N] [--max-iterations N] [--factorization auto|supernodal|simplicial]
-//             [--initial-radius R]
+//             [--initial-radius R] [--ordering amd|metis]
 //   posegraph --generate sphere|torus|grid|manhattan --out OUT.g2o [--dim 2|3] [--poses N]
 //             [--seed S] [--outliers FRACTION]
 //
 // --threads N is liekit's SparseOptions::num_threads (block evaluation and assembly, started
 // only for every min_blocks_per_thread blocks) and Ceres' num_threads; "threads" in the output is
 // how many ran.  CHOLMOD's OpenMP threads follow OMP_NUM_THREADS and OMP_THREAD_LIMIT.
-// --factorization is CHOLMOD's for the liekit solver (auto: CHOLMOD's rule, optim/options.hpp).
+// --factorization is CHOLMOD's for the liekit solver (auto: CHOLMOD's rule, optim/options.hpp),
+// --ordering its fill-reducing ordering (SparseOptions::ordering).
 // --initial-radius is the first trust region of liekit's LM and of --solver ceres (Ceres'
 // initial_trust_region_radius; both strategies set mu = 1 / radius), by default liekit's
 // (pg::PoseGraphOptions: 1e8); ceres-example keeps Ceres' defaults, as its examples do.
@@ -74,7 +75,7 @@ using liekit_bench::Example3d;
 
 struct Arguments {
   std::string file, solver = "liekit", objective = "liekit", init = "chordal", loss = "none", out;
-  std::string factorization = "auto";
+  std::string factorization = "auto", ordering = "amd";
   std::string generate;
   int threads = 1, max_iterations = 100, dim = 3, poses = 2500;
   unsigned long long seed = 1;
@@ -115,6 +116,8 @@ Arguments parse(int argc, char** argv) {
       a.threads = static_cast<int>(integer(i));
     } else if (arg == "--factorization") {
       a.factorization = value(i);
+    } else if (arg == "--ordering") {
+      a.ordering = value(i);
     } else if (arg == "--max-iterations") {
       a.max_iterations = static_cast<int>(integer(i));
     } else if (arg == "--generate") {
@@ -148,6 +151,7 @@ Arguments parse(int argc, char** argv) {
       a.factorization != "simplicial") {
     fail("posegraph: --factorization auto|supernodal|simplicial");
   }
+  if (a.ordering != "amd" && a.ordering != "metis") fail("posegraph: --ordering amd|metis");
   if (a.threads < 1 || a.max_iterations < 1) fail("posegraph: --threads and --max-iterations >= 1");
   if (a.dim != 2 && a.dim != 3) fail("posegraph: --dim 2|3");
   if (!(a.initial_radius > 0.0)) fail("posegraph: --initial-radius > 0");
@@ -313,6 +317,8 @@ pg::PoseGraphOptions pose_graph_options(const Arguments& a) {
                            : a.factorization == "simplicial"
                                ? optim::CholmodFactorization::Simplicial
                                : optim::CholmodFactorization::Auto;
+  o.solver.ordering =
+      a.ordering == "metis" ? optim::SparseOrdering::Metis : optim::SparseOrdering::Amd;
   return o;
 }
 

@@ -155,9 +155,9 @@ section_posegraph() {
   if [ "${FIGURES_LARGE:-0}" = 1 ]; then
     measure posegraph posegraph-large "${bench_env[@]}" "${pin[@]}" "$py" \
       benchmarks/posegraph_table.py "$bin/posegraph" "$graphs/manhattan_100000.g2o" \
-      "$graphs/sphere_100000.g2o" --reps 1 --runs 3
+      "$graphs/sphere_100000.g2o" --reps 3 --runs 3 --repeat-below 100
     measure posegraph posegraph-large-chordal "${bench_env[@]}" "${pin[@]}" "$py" \
-      benchmarks/posegraph_table.py "$bin/posegraph" "$graphs/manhattan_100000.g2o" --reps 1 \
+      benchmarks/posegraph_table.py "$bin/posegraph" "$graphs/manhattan_100000.g2o" --reps 3 \
       --runs 2 --init chordal
   fi
 }

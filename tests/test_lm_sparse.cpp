@@ -161,10 +161,27 @@ TEST(LmSparse, BackendsAndOrderingsAgree) {
   }
 }
 
+// y = H x from the stored upper triangle of H.
+Eigen::VectorXd upper_times(const optim::detail::NormalEquations& normal,
+                            const Eigen::VectorXd& x) {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(normal.size());
+  for (int c = 0; c < normal.size(); ++c) {
+    for (int q = normal.col_ptr()[static_cast<std::size_t>(c)];
+         q < normal.col_ptr()[static_cast<std::size_t>(c) + 1]; ++q) {
+      const int i = normal.row_idx()[static_cast<std::size_t>(q)];
+      const double h = normal.values()[static_cast<std::size_t>(q)];
+      y(i) += h * x(c);
+      if (i != c) y(c) += h * x(i);
+    }
+  }
+  return y;
+}
+
 // H and g assembled block by block equal J^T J and J^T r of the dense Jacobian
-// (Evaluator::evaluate_dense), column by column through H's multiply.  Sums of the same products
-// in another order: equal to a few ulps of H's largest entry (1e-13 of it); a misplaced or
-// missing entry is of the order of the entries.
+// (Evaluator::evaluate_dense), column by column; and the solver's model term x^T H x
+// (quadratic_form) equals |J x|^2.  Sums of the same products in another order: equal to a few
+// ulps of H's largest entry (1e-13 of it; for the form, of the same sum of absolute values); a
+// misplaced or missing entry is of the order of the entries.
 void expect_assembly_is_jtj(const optim::Problem& problem) {
   optim::Evaluator e(problem);
   optim::detail::NormalEquations normal(e);
@@ -178,8 +195,13 @@ void expect_assembly_is_jtj(const optim::Problem& problem) {
   const double scale = H.lpNorm<Eigen::Infinity>();
   ASSERT_GT(scale, 0.0);
   for (int c = 0; c < normal.size(); ++c) {
-    const Eigen::VectorXd column = normal.multiply(Eigen::VectorXd::Unit(normal.size(), c));
+    const Eigen::VectorXd column = upper_times(normal, Eigen::VectorXd::Unit(normal.size(), c));
     ASSERT_LT((column - H.col(c)).lpNorm<Eigen::Infinity>(), 1e-13 * scale) << "column " << c;
+  }
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::VectorXd v = Eigen::VectorXd::Random(normal.size());
+    const double bound = (J.cwiseAbs() * v.cwiseAbs()).squaredNorm();  // no cancellation
+    EXPECT_NEAR(normal.quadratic_form(v), (J * v).squaredNorm(), 1e-13 * bound) << trial;
   }
   const Eigen::VectorXd g = J.transpose() * r_dense;
   EXPECT_LT((normal.gradient() - g).lpNorm<Eigen::Infinity>(), 1e-13 * g.lpNorm<Eigen::Infinity>());

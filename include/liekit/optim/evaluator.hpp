@@ -80,9 +80,11 @@ class Evaluator {
     }
   }
 
-  // x (+) delta, variable by variable (delta has tangent_dim() entries; constants are kept).
-  Eigen::VectorXd plus(const Eigen::VectorXd& x, const Eigen::VectorXd& delta) const {
-    Eigen::VectorXd y = x;
+  // y = x (+) delta, variable by variable (delta has tangent_dim() entries; constants are
+  // kept).  y is the caller's, so that a solver's loop reuses its storage; y and x may not alias.
+  void plus(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::VectorXd>& delta,
+            Eigen::VectorXd& y) const {
+    y = x;
     for (int i = 0; i < problem_.num_variables(); ++i) {
       const Problem::Variable& v = problem_.variable(i);
       const int t = tangent_offset(i);
@@ -90,6 +92,10 @@ class Evaluator {
       const int s = state_offset_[static_cast<std::size_t>(i)];
       v.plus(x.data() + s, delta.data() + t, y.data() + s);
     }
+  }
+  Eigen::VectorXd plus(const Eigen::VectorXd& x, const Eigen::VectorXd& delta) const {
+    Eigen::VectorXd y;
+    plus(x, delta, y);
     return y;
   }
 

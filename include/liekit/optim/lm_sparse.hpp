@@ -79,6 +79,8 @@ class SparseLm {
         threads_(std::clamp(problem.num_residual_blocks() / options.min_blocks_per_thread, 1,
                             options.num_threads)),
         radius_(options.initial_radius),
+        h_saved_(normal_.values().size()),
+        g_saved_(normal_.size()),
         step_(normal_.size(), 1) {}
 
   SparseSummary run() {
@@ -136,25 +138,25 @@ class SparseLm {
 
   // One iteration: the damped step, then its acceptance or rejection.  nullopt: go on.
   std::optional<Stop> iterate() {
-    Eigen::VectorXd delta;
-    if (!solve_damped(delta)) return reject();
+    if (!solve_damped()) return reject();
+    const auto delta = step_.col(0);
     const double model_decrease =
-        -(normal_.gradient().dot(delta) + 0.5 * delta.dot(normal_.multiply(delta)));
+        -(normal_.gradient().dot(delta) + 0.5 * normal_.quadratic_form(delta));
     if (delta.norm() <= options_.xtol * (x_.norm() + options_.xtol)) {
       return Stop{TerminationReason::Xtol, "step below xtol"};
     }
     if (!(model_decrease > 0.0 && std::isfinite(model_decrease))) return reject();
-    const Eigen::VectorXd x_trial = evaluator_.plus(x_, delta);
-    const double new_cost = trial_cost(x_trial);
+    evaluator_.plus(x_, delta, x_trial_);
+    const double new_cost = trial_cost(x_trial_);
     const double rho = (cost_ - new_cost) / model_decrease;
     if (!(std::isfinite(new_cost) && rho > options_.min_relative_decrease)) return reject();
-    if (!relinearize(x_trial)) return reject();
-    return accept(x_trial, new_cost, rho);
+    if (!relinearize(x_trial_)) return reject();
+    return accept(new_cost, rho);
   }
 
-  // (H + D / Delta) delta = -g, D = diag(H) clamped; false when H + D / Delta is not
-  // positive definite or the solve fails.
-  bool solve_damped(Eigen::VectorXd& delta) {
+  // (H + D / Delta) delta = -g into step_, D = diag(H) clamped; false when H + D / Delta is
+  // not positive definite or the solve fails.
+  bool solve_damped() {
     damped_ = normal_.values();
     const double mu = 1.0 / radius_;
     for (const int position : normal_.diagonal_positions()) {
@@ -168,9 +170,7 @@ class SparseLm {
       return false;
     }
     step_.col(0) = -normal_.gradient();
-    if (!cholesky_->solve(step_)) return false;
-    delta = step_.col(0);
-    return true;
+    return cholesky_->solve(step_);
   }
 
   // The cost at a trial point; +inf where r cannot be evaluated or is not finite.
@@ -187,20 +187,20 @@ class SparseLm {
   // system at x restored.
   bool relinearize(const Eigen::VectorXd& x_trial) {
     ++summary_.num_jacobian_evaluations;
-    std::vector<double> h_saved = normal_.values();
-    Eigen::VectorXd g_saved = normal_.gradient(), r_saved = r_;
+    normal_.swap(h_saved_, g_saved_);
+    r_.swap(r_saved_);
     if (normal_.assemble(evaluator_, x_trial, r_, threads_) && r_.allFinite() && finite_system()) {
       return true;
     }
-    normal_.restore(std::move(h_saved), std::move(g_saved));
-    r_ = std::move(r_saved);
+    normal_.swap(h_saved_, g_saved_);
+    r_.swap(r_saved_);
     return false;
   }
 
-  // Takes the step (the system is already at x_trial), grows the region, and tests ftol and
-  // gtol.
-  std::optional<Stop> accept(const Eigen::VectorXd& x_trial, double new_cost, double rho) {
-    x_ = x_trial;
+  // Takes the step to x_trial_ (the system is already there), grows the region, and tests ftol
+  // and gtol.
+  std::optional<Stop> accept(double new_cost, double rho) {
+    x_.swap(x_trial_);
     const double decrease = cost_ - new_cost;
     const double old_cost = cost_;
     cost_ = 0.5 * r_.squaredNorm();
@@ -240,8 +240,11 @@ class SparseLm {
   const int threads_;
   double cost_ = std::numeric_limits<double>::quiet_NaN();
   double radius_, nu_ = 2.0;
-  Eigen::VectorXd x_, r_, r_trial_;
-  std::vector<double> damped_;
+  // Storage kept over the iterations (H alone is nonzeros() doubles: tens of megabytes for
+  // 100 000 poses): the trial point and residuals, the system at x while another is assembled.
+  Eigen::VectorXd x_, x_trial_, r_, r_trial_, r_saved_;
+  std::vector<double> damped_, h_saved_;
+  Eigen::VectorXd g_saved_;
   Eigen::MatrixXd step_;
 };
 

@@ -69,24 +69,27 @@ class NormalEquations {
     return ok;
   }
 
-  void restore(std::vector<double> values, Eigen::VectorXd g) {
-    values_ = std::move(values);
-    g_ = std::move(g);
+  // Exchanges H's values and g with the caller's (same sizes): a solver keeps the system at its
+  // last point this way while it assembles another, with no copy.
+  void swap(std::vector<double>& values, Eigen::VectorXd& g) {
+    values_.swap(values);
+    g_.swap(g);
   }
 
-  // y = H x from the stored upper triangle.
-  Eigen::VectorXd multiply(const Eigen::VectorXd& x) const {
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(n_);
+  // x^T H x from the stored upper triangle.
+  double quadratic_form(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+    double sum = 0.0;
     for (int c = 0; c < n_; ++c) {
-      for (int q = col_ptr_[static_cast<std::size_t>(c)];
-           q < col_ptr_[static_cast<std::size_t>(c) + 1]; ++q) {
+      double column = 0.0;  // the rows above the diagonal count twice
+      const int end = col_ptr_[static_cast<std::size_t>(c) + 1];
+      for (int q = col_ptr_[static_cast<std::size_t>(c)]; q < end; ++q) {
         const int i = row_idx_[static_cast<std::size_t>(q)];
         const double h = values_[static_cast<std::size_t>(q)];
-        y(i) += h * x(c);
-        if (i != c) y(c) += h * x(i);
+        column += (i == c ? h : 2.0 * h) * x(i);
       }
+      sum += column * x(c);
     }
-    return y;
+    return sum;
   }
 
  private:
