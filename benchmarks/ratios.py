@@ -31,7 +31,7 @@ def table(header, rows):
 
 
 def fmt(x):
-    return "-" if x is None else f"{x:.2f}" if x < 10 else f"{x:.1f}" if x < 100 else f"{x:.0f}"
+    return "-" if x is None else f"{x:.3g}" if x < 1000 else f"{x:.0f}"
 
 
 def repetitions(report):

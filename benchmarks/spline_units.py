@@ -101,9 +101,9 @@ def main():
         if all(so3) and all(se3):
             r = (se3[0] / se3[1]) / (so3[0] / so3[1])
             print(f"{item}K={k}: SE3 / SO3 cost of value + derivatives + Jacobians, in exp units: "
-                  f"{r:.2f}{'' if r <= SE3_GOAL else f' (goal missed: <= {SE3_GOAL})'}")
+                  f"{r:.3g}{'' if r <= SE3_GOAL else f' (goal missed: <= {SE3_GOAL})'}")
             if r > SE3_GOAL:
-                missed.append(f"K={k} SE3 / SO3 all: {r:.2f}, goal <= {SE3_GOAL}")
+                missed.append(f"K={k} SE3 / SO3 all: {r:.3g}, goal <= {SE3_GOAL}")
     return bench_json.exit_status("spline_units.py", missed)
 
 

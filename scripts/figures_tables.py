@@ -165,7 +165,7 @@ def attitude(exe, args):
         if name not in t:
             return "–"
         ns = t[name][0]
-        return f"{ns:.0f} ns" + (f" ({ns / base:.2f}x baseline)" if ratio else "")
+        return f"{ns:.0f} ns" + (f" ({ns / base:.3g}x baseline)" if ratio else "")
 
     rows = [["flat scalar baseline (first-order step)", cell("BM_FlatScalarBaseline9D"), "–"],
             ["`Mahony<S3d>`, first-order step", cell("BM_Mahony/S3d/9D/first_order"), "–"]]
@@ -235,7 +235,7 @@ def lmsparse(exe, args):
             else:
                 worst = max(worst, b.get("cost_rel_diff", 0.0))
                 picked = f"; {b['label']}" if name.endswith("auto") and b.get("label") else ""
-                row.append(f"{duration(ns)} ({ns / t[f'ceres_lm/{g}'][0]:.2f}x, {its}"
+                row.append(f"{duration(ns)} ({ns / t[f'ceres_lm/{g}'][0]:.3g}x, {its}"
                            f" iterations{picked})")
         rows.append(row)
     print(context_line(report, f"wall time, median of {reps} repetitions"))
