@@ -42,29 +42,39 @@ class Manifolds : public ::testing::Test {};
 // Every group of the kit over double (Ceres parameter blocks are double).
 TYPED_TEST_SUITE(Manifolds, DoubleGroups, liekit_test::GroupNames);
 
-template <class G>
-constexpr bool kIsSE3 = std::is_same_v<typename G::Kernel, liekit::SE3Kernel<typename G::Scalar>>;
+// The groups whose Plus returns the qw >= 0 representative of the quaternion that ends their
+// coefficients: SE3 and SE_K(3).
+template <class K>
+struct QuaternionTail : std::false_type {};
+template <class S>
+struct QuaternionTail<liekit::SE3Kernel<S>> : std::true_type {};
+template <class S, int K>
+struct QuaternionTail<liekit::SEK3Kernel<S, K>> : std::true_type {};
 
-// The smallest |qw| over the SE3 parts of x (1 when there are none).  Plus returns qw >= 0, so it
-// jumps where qw = 0; a numerical derivative of Plus within its step of that jump is meaningless.
-template <class G>
-double min_se3_qw(const G& x) {
+// f(qw) for each such quaternion in x (of x itself or of its Bundle parts).
+template <class G, class F>
+void for_each_tail_qw(const G& x, F&& f) {
   using K = typename G::Kernel;
-  if constexpr (kIsSE3<G>) {
-    return std::abs(x.coeffs()(6));
+  if constexpr (QuaternionTail<K>::value) {
+    f(x.coeffs()(G::RepSize - 1));
   } else if constexpr (liekit::is_bundle_v<G>) {
-    double m = 1;
     K::for_each_part([&](auto i) {
       using P = typename K::template Part<i()>;
-      m = std::min(m, min_se3_qw(P::from_coeffs_unchecked(K::template rep<i()>(x.coeffs()))));
+      for_each_tail_qw(P::from_coeffs_unchecked(K::template rep<i()>(x.coeffs())), f);
     });
-    return m;
-  } else {
-    return 1;
   }
 }
 
-// Coefficients as Ceres keeps them: the representative Plus returns (SE3 with qw >= 0).
+// The smallest |qw| of those quaternions (1 when there are none).  Plus jumps where qw = 0; a
+// numerical derivative of Plus within its step of that jump is meaningless.
+template <class G>
+double min_abs_tail_qw(const G& x) {
+  double m = 1;
+  for_each_tail_qw(x, [&](double qw) { m = std::min(m, std::abs(qw)); });
+  return m;
+}
+
+// Coefficients as Ceres keeps them: the representative Plus returns (qw >= 0 above).
 template <class G>
 Vector block_of(const G& x) {
   typename G::Group c = x;
@@ -86,7 +96,7 @@ TYPED_TEST(Manifolds, CeresInvariantsHold) {
   int checked = 0;
   for (const auto& a : tangent_samples<G>(20, 1, 42)) {
     const G x = G::exp(a);
-    if (min_se3_qw(x) < 1e-2) continue;  // angle within 0.02 of pi: Plus flips the sign there
+    if (min_abs_tail_qw(x) < 1e-2) continue;  // angle within 0.02 of pi: Plus flips the sign there
     const Vector xv = block_of(x);
     const Vector delta = random_tangent<G>(urbg, 3.0);
     const Vector y = block_of(G::Random(urbg));
@@ -96,7 +106,8 @@ TYPED_TEST(Manifolds, CeresInvariantsHold) {
   EXPECT_GT(checked, 20);
 }
 
-// Plus works in place (x_plus_delta == x) and returns the qw >= 0 representative of SE3.
+// Plus works in place (x_plus_delta == x) and returns the qw >= 0 representative of SE3 and
+// SE_K(3).
 TYPED_TEST(Manifolds, PlusInPlaceAndSign) {
   using G = TypeParam;
   const CeresManifold<G> manifold;
@@ -109,10 +120,7 @@ TYPED_TEST(Manifolds, PlusInPlaceAndSign) {
     ASSERT_TRUE(manifold.Plus(in_place.data(), d.data(), in_place.data()));
     EXPECT_EQ(out, in_place);
     EXPECT_TRUE(Eigen::Map<const G>(out.data()).isApprox(x.rplus(d), 1e-14));
-    EXPECT_GE(min_se3_qw(G(Eigen::Map<const G>(out.data()))), 0.0);
-    if constexpr (kIsSE3<G>) {
-      EXPECT_GE(out(6), 0.0);
-    }
+    for_each_tail_qw(G::from_coeffs_unchecked(out), [](double qw) { EXPECT_GE(qw, 0.0); });
   }
 }
 

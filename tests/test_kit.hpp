@@ -54,7 +54,7 @@ struct Concat<std::tuple<A...>, std::tuple<B...>, Rest...>
 // typed suite takes its groups from these lists.
 using DoubleGroupsTuple =
     std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d, liekit::SO2d, liekit::U1d,
-               liekit::R3d, liekit::Bundle<liekit::SE3d, liekit::R3d>,
+               liekit::R3d, liekit::SE23d, liekit::Bundle<liekit::SE3d, liekit::R3d>,
                liekit::Bundle<liekit::S3d, liekit::SO2d, liekit::R2d>>;
 
 // The same groups over another scalar.
