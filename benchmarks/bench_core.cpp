@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
   register_group<liekit::SO3d>("SO3");
   register_group<liekit::SE2d>("SE2");
   register_group<liekit::SE3d>("SE3");
+  register_group<liekit::SE23d>("SE23");
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -12,8 +12,10 @@ operation liekit's time, each peer's, the fastest peer's and the ratio liekit / 
 (three digits).  Beside SO2 and SO3, for reference, liekit's groups that store what the peers
 store there: U1 (a unit complex number, where liekit's SO2 stores the 2x2 matrix) and S3 (a
 unit quaternion, log range [0, 2 pi], where liekit's SO3 stores the 3x3 matrix); the goal is
-on SO2 and SO3.  Exits 1 when the goal is missed: an operation above
-GOAL_MAX times its fastest peer, or the geometric mean above GOAL_GMEAN.
+on SO2 and SO3.  Exits 1 when the goal is missed: an operation of SO2, SO3, SE2 or SE3 above
+GOAL_MAX times its fastest peer, or their geometric mean above GOAL_GMEAN; an operation of the
+newer groups (SE23: manif's SE_2(3)) above GOAL_MAX_NEW times its fastest peer (issue 21: at or
+below the faster peer).
 """
 
 import argparse
@@ -23,12 +25,14 @@ import sys
 import bench_json
 
 GROUPS = ["SO2", "SO3", "SE2", "SE3"]
+NEW_GROUPS = ["SE23"]  # with their own goal, outside the geometric mean
 REFERENCE = {"SO2": "U1", "SO3": "S3"}  # liekit's group with the peers' storage
 PEERS = ["Sophus", "manif", "smooth"]
 OPS = ["exp", "log", "compose", "inverse", "act", "Ad", "dr_exp", "dr_expinv", "compose_jac",
        "act_jac", "rplus", "rplus_jac", "rminus", "rminus_jac"]
 GOAL_MAX = 1.1    # no operation above 1.1x the fastest peer (issue 19, item 8)
 GOAL_GMEAN = 0.7  # geometric mean of liekit / fastest peer at or below 0.7
+GOAL_MAX_NEW = 1.0  # the newer groups: no operation above the fastest peer (issue 21)
 DEFAULT_RUN = ["--benchmark_repetitions=5", "--benchmark_enable_random_interleaving=true",
                "--benchmark_min_time=0.1"]
 
@@ -56,8 +60,9 @@ def main():
            f"repetitions; ratio = liekit / fastest peer.", ""]
 
     ratios, above = [], []
-    for g in GROUPS:
+    for g in GROUPS + NEW_GROUPS:
         ref = REFERENCE.get(g)
+        goal = GOAL_MAX_NEW if g in NEW_GROUPS else GOAL_MAX
         header = ["op", "liekit"] + ([f"liekit {ref}"] if ref else []) + PEERS + \
                  ["fastest peer", "ratio"]
         rows = []
@@ -69,26 +74,29 @@ def main():
                 continue
             best = min(known, key=known.get)
             q = mine / known[best]
-            ratios.append(q)
-            if q > GOAL_MAX:
-                above.append(f"{g}/{op} {q:.3f}x ({best})")
+            if g in GROUPS:
+                ratios.append(q)
+            if q > goal:
+                above.append(f"{g}/{op} {q:.3f}x ({best}; goal {goal}x)")
             row = [op, fmt(mine)] + ([fmt(t.get(f"{ref}/{op}/liekit"))] if ref else [])
             rows.append(row + [fmt(peers[p]) for p in PEERS] + [best, f"{q:.3f}"])
         out += [f"**{g}**", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         out += ["| " + " | ".join(r) + " |" for r in rows] + [""]
 
-    if not ratios:
+    if not ratios and not any(r.startswith("|") for r in out):
         sys.exit("peer_ratios.py: no operation of liekit and a peer in the run")
-    gmean = math.exp(sum(map(math.log, ratios)) / len(ratios))
-    out.append(f"Geometric mean of liekit / fastest peer over {len(ratios)} operations: "
-               f"{gmean:.3f} (goal <= {GOAL_GMEAN}).")
-    out.append(f"Above {GOAL_MAX}x the fastest peer: " + (", ".join(above) if above else "none"))
+    gmean = math.exp(sum(map(math.log, ratios)) / len(ratios)) if ratios else 0.0
+    if ratios:
+        out.append(f"Geometric mean of liekit / fastest peer over {len(ratios)} operations of "
+                   f"{', '.join(GROUPS)}: {gmean:.3f} (goal <= {GOAL_GMEAN}).")
+    out.append(f"Above the goal ({GOAL_MAX}x the fastest peer; {GOAL_MAX_NEW}x for "
+               f"{', '.join(NEW_GROUPS)}): " + (", ".join(above) if above else "none"))
     text = "\n".join(out)
     print(text)
     if args.markdown:
         with open(args.markdown, "w", encoding="utf-8") as f:
             f.write(text + "\n")
-    missed = [f"above {GOAL_MAX}x: " + ", ".join(above)] if above else []
+    missed = ["above the goal: " + ", ".join(above)] if above else []
     if gmean > GOAL_GMEAN:
         missed.append(f"geometric mean {gmean:.3f} > {GOAL_GMEAN}")
     return bench_json.exit_status("peer_ratios.py", missed)

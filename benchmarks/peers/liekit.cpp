@@ -57,6 +57,7 @@ void register_liekit() {
   register_adapter<Liekit<liekit::S3d, ShapeSO3>>("S3");
   register_adapter<Liekit<liekit::SE2d, ShapeSE2>>("SE2");
   register_adapter<Liekit<liekit::SE3d, ShapeSE3>>("SE3");
+  register_adapter<Liekit<liekit::SE23d, ShapeSE23>>("SE23");
 }
 
 }  // namespace liekit_bench

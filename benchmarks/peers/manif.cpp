@@ -1,6 +1,8 @@
 // bench_peers: manif's side (manif stores SO3 as a unit quaternion, SO2 as a unit complex).
 #include <manif/manif.h>
 
+#include <type_traits>
+
 #include "peers.hpp"
 
 namespace liekit_bench {
@@ -15,7 +17,17 @@ struct Manif {
   using J = typename G::Jacobian;
   static constexpr const char* library = "manif";
 
-  static Tangent tangent(const Eigen::Matrix<double, Shape::Dof, 1>& a) { return Tangent(a); }
+  // The shared samples are in liekit's order; manif's SE_2(3) tangent is [p, w, v] where
+  // liekit's is [p, v, w]: reordered, so that both libraries get the same elements.
+  static Tangent tangent(const Eigen::Matrix<double, Shape::Dof, 1>& a) {
+    if constexpr (std::is_same_v<G, manif::SE_2_3d>) {
+      Eigen::Matrix<double, 9, 1> m;
+      m << a.template head<3>(), a.template tail<3>(), a.template segment<3>(3);
+      return Tangent(m);
+    } else {
+      return Tangent(a);
+    }
+  }
   static G exp(const Tangent& a) { return a.exp(); }
   static Tangent log(const G& x) { return x.log(); }
   static G compose(const G& x, const G& y) { return x.compose(y); }
@@ -57,6 +69,7 @@ void register_manif() {
   register_adapter<Manif<manif::SO3d, ShapeSO3>>("SO3");
   register_adapter<Manif<manif::SE2d, ShapeSE2>>("SE2");
   register_adapter<Manif<manif::SE3d, ShapeSE3>>("SE3");
+  register_adapter<Manif<manif::SE_2_3d, ShapeSE23>>("SE23");
 }
 
 }  // namespace liekit_bench

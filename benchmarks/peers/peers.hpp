@@ -20,7 +20,7 @@
 
 namespace liekit_bench {
 
-// The tangent and point sizes of the four compared groups, by name.
+// The tangent and point sizes of the compared groups, by name.
 template <int Dof_, int PointDim_>
 struct Shape {
   static constexpr int Dof = Dof_, PointDim = PointDim_;
@@ -29,6 +29,7 @@ using ShapeSO2 = Shape<1, 2>;
 using ShapeSO3 = Shape<3, 3>;
 using ShapeSE2 = Shape<3, 2>;
 using ShapeSE3 = Shape<6, 3>;
+using ShapeSE23 = Shape<9, 3>;
 
 // One library's inputs for one group, converted once from the shared samples.
 template <class A>

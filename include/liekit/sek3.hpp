@@ -134,11 +134,20 @@ struct SEK3Kernel {
 
   // The shape every Jacobian below has: a diagonal block D repeated K + 1 times and a last
   // column of blocks C_i.
+  // Each block written once (zeros included): a 9 x 9 Jacobian is mostly zeros.
   template <class Column>
   static Jacobian arrow(const Mat3& D, Column&& column) {
-    Jacobian M = Jacobian::Zero();
-    for (int i = 0; i <= K; ++i) M.template block<3, 3>(3 * i, 3 * i) = D;
-    for (int i = 0; i < K; ++i) M.template block<3, 3>(3 * i, kQ) = column(i);
+    Jacobian M;
+    for (int i = 0; i <= K; ++i) {
+      for (int j = 0; j < K; ++j) {
+        if (i == j) {
+          M.template block<3, 3>(3 * i, 3 * j) = D;
+        } else {
+          M.template block<3, 3>(3 * i, 3 * j).setZero();
+        }
+      }
+      M.template block<3, 3>(3 * i, kQ) = i < K ? Mat3(column(i)) : D;
+    }
     return M;
   }
   template <class X>
@@ -172,11 +181,17 @@ struct SEK3Kernel {
 
   template <class X>
   static Vec3 act(const X& x, const Vec3& p, Eigen::Matrix<S, 3, Dof>* J_x, Mat3* J_p) {
+    if (!J_x && !J_p) {  // one point: rotating by q is cheaper than forming R
+      return detail::quaternion_rotate(x.template tail<4>(), p) + x.template head<3>();
+    }
     const Mat3 R = quat(x).toRotationMatrix();
     if (J_x) {
-      J_x->setZero();
       J_x->template leftCols<3>() = R;
-      J_x->template rightCols<3>() = -R * detail::skew(p);
+      if constexpr (K > 1) J_x->template middleCols<3 * K - 3>(3).setZero();
+      // -R hat(p), column j = R (e_j x p): two scaled columns of R each.
+      J_x->col(kQ) = p(1) * R.col(2) - p(2) * R.col(1);
+      J_x->col(kQ + 1) = p(2) * R.col(0) - p(0) * R.col(2);
+      J_x->col(kQ + 2) = p(0) * R.col(1) - p(1) * R.col(0);
     }
     if (J_p) *J_p = R;
     return R * p + x.template head<3>();
