@@ -184,7 +184,7 @@ endif()
 
 # --- core: groups, Jacobians, Map, Bundle, numerics --------------------------------------
 liekit_add_test(tests_core SOURCES
-  test_groups.cpp test_numerics.cpp test_conversions.cpp test_sek3.cpp
+  test_groups.cpp test_numerics.cpp test_conversions.cpp test_sek3.cpp test_sgal3.cpp test_sim3.cpp
   test_jacobians.cpp test_numerical_diff.cpp test_map.cpp test_bundle.cpp
   SPLIT_BY_SCALAR test_groups.cpp test_jacobians.cpp
   UNITY_BATCH 4)

@@ -133,31 +133,23 @@ struct SEK3Kernel {
   }
 
   // The shape every Jacobian below has: a diagonal block D repeated K + 1 times and a last
-  // column of blocks C_i.
-  // Each block written once (zeros included): a 9 x 9 Jacobian is mostly zeros.
+  // column of blocks C_i, written by column(i, C_i) in place.
   template <class Column>
   static Jacobian arrow(const Mat3& D, Column&& column) {
-    Jacobian M;
-    for (int i = 0; i <= K; ++i) {
-      for (int j = 0; j < K; ++j) {
-        if (i == j) {
-          M.template block<3, 3>(3 * i, 3 * j) = D;
-        } else {
-          M.template block<3, 3>(3 * i, 3 * j).setZero();
-        }
-      }
-      M.template block<3, 3>(3 * i, kQ) = i < K ? Mat3(column(i)) : D;
-    }
+    Jacobian M = Jacobian::Zero();
+    for (int i = 0; i <= K; ++i) M.template block<3, 3>(3 * i, 3 * i) = D;
+    for (int i = 0; i < K; ++i) column(i, M.template block<3, 3>(3 * i, kQ));
     return M;
   }
   template <class X>
   static Jacobian Ad(const X& x) {
     const Mat3 R = quat(x).toRotationMatrix();
-    return arrow(R, [&](int i) { return Mat3(detail::skew(x.template segment<3>(3 * i)) * R); });
+    return arrow(
+        R, [&](int i, auto&& C) { C = detail::skew_times(Vec3(x.template segment<3>(3 * i)), R); });
   }
   static Jacobian ad(const Tangent& a) {
     return arrow(detail::skew(a.template tail<3>()),
-                 [&](int i) { return Mat3(detail::skew(a.template segment<3>(3 * i))); });
+                 [&](int i, auto&& C) { C = detail::skew(a.template segment<3>(3 * i)); });
   }
   static MatrixType hat(const Tangent& a) {
     MatrixType A = MatrixType::Zero();
@@ -217,16 +209,16 @@ struct SEK3Kernel {
 
   static Jacobian dr_exp(const Tangent& a, const Coeffs3& k) {
     const Vec3 w = a.template tail<3>();
-    return arrow(detail::rotation_dr_exp(w, k), [&](int i) {
-      return detail::rotation_q<S>(Vec3(-a.template segment<3>(3 * i)), Vec3(-w), k);
+    return arrow(detail::rotation_dr_exp(w, k), [&](int i, auto&& C) {
+      C = detail::rotation_q<S>(Vec3(-a.template segment<3>(3 * i)), Vec3(-w), k);
     });
   }
   static Jacobian dr_expinv(const Tangent& a, const Coeffs3& k) {
     const Vec3 w = a.template tail<3>();
     const Mat3 Jinv = detail::rotation_dr_expinv(w, k);
-    return arrow(Jinv, [&](int i) {
-      return Mat3(-Jinv * detail::rotation_q<S>(Vec3(-a.template segment<3>(3 * i)), Vec3(-w), k) *
-                  Jinv);
+    return arrow(Jinv, [&](int i, auto&& C) {
+      C.noalias() =
+          -Jinv * detail::rotation_q<S>(Vec3(-a.template segment<3>(3 * i)), Vec3(-w), k) * Jinv;
     });
   }
   static Jacobian dr_exp(const Tangent& a) {

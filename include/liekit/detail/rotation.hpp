@@ -78,6 +78,14 @@ bool is_approx_either_quaternion_sign(const X& x, const Y& y, const Real& tol) {
   return x.isApprox(y, S(tol)) || x.isApprox(flipped, S(tol));
 }
 
+// hat(u) M column by column, u x M.col(j): two thirds of the multiplications of the product.
+template <class S>
+LIEKIT_ALWAYS_INLINE Matrix3<S> skew_times(const Vector3<S>& u, const Matrix3<S>& M) {
+  Matrix3<S> P;
+  for (int j = 0; j < 3; ++j) P.col(j) = u.cross(M.col(j));
+  return P;
+}
+
 // R(q) p for a unit quaternion stored (x, y, z, w):  p + w t + u x t,  t = 2 u x p (u the
 // vector part).  Written on the loaded scalars: faster than Eigen's operator* through a Map,
 // whose unaligned quaternion loads the compiler does not fold.
