@@ -44,7 +44,8 @@ struct Inputs {
   std::vector<typename G::Point> p;
 
   Inputs() {
-    const auto& s = liekit_bench::samples<G::Dof, G::PointDim>();
+    constexpr liekit::TangentBlock rot = G::Kernel::rotation;
+    const auto& s = liekit_bench::samples<G::Dof, G::PointDim, rot.offset, rot.size>();
     for (std::size_t k = 0; k < kN; ++k) {
       a.push_back(s.a[k]);
       x.push_back(G::exp(s.xa[k]));
@@ -144,6 +145,9 @@ int main(int argc, char** argv) {
   register_group<liekit::SE2d>("SE2");
   register_group<liekit::SE3d>("SE3");
   register_group<liekit::SE23d>("SE23");
+  register_group<liekit::RxSO3d>("RxSO3");
+  register_group<liekit::Sim3d>("Sim3");
+  register_group<liekit::SGal3d>("SGal3");
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

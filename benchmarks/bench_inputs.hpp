@@ -26,12 +26,16 @@ void keep(T&&... values) {
   (benchmark::DoNotOptimize(values), ...);
 }
 
+// The rotation block of a tangent: by default its tail (3 angles with points of R^3, else 1);
+// groups with more after it (Sim3's sigma, SGal3's time) name theirs (Kernel::rotation).
 template <int Dof, int PointDim>
+inline constexpr int kDefaultRotDim = PointDim == 3 ? 3 : 1;
+
+template <int Dof, int PointDim, int RotOffset = Dof - kDefaultRotDim<Dof, PointDim>,
+          int RotDim = kDefaultRotDim<Dof, PointDim>>
 struct Samples {
   using Tangent = Eigen::Matrix<double, Dof, 1>;
   using Point = Eigen::Matrix<double, PointDim, 1>;
-  static constexpr int kRotDim = PointDim == 3 ? 3 : 1;
-  static constexpr int kTransDim = Dof - kRotDim;
 
   std::vector<Tangent> a, xa, ya;
   std::vector<Point> p;
@@ -42,12 +46,14 @@ struct Samples {
     std::normal_distribution<double> normal;
     const auto tangent = [&] {
       Tangent t;
-      for (int k = 0; k < kTransDim; ++k) t(k) = unit(urbg);
-      Eigen::Matrix<double, kRotDim, 1> axis;
+      for (int k = 0; k < Dof; ++k) {
+        if (k < RotOffset || k >= RotOffset + RotDim) t(k) = unit(urbg);
+      }
+      Eigen::Matrix<double, RotDim, 1> axis;
       do {
-        for (int k = 0; k < kRotDim; ++k) axis(k) = normal(urbg);
+        for (int k = 0; k < RotDim; ++k) axis(k) = normal(urbg);
       } while (axis.squaredNorm() < 1e-6);
-      t.template tail<kRotDim>() = angle(urbg) * axis.normalized();
+      t.template segment<RotDim>(RotOffset) = angle(urbg) * axis.normalized();
       return t;
     };
     for (std::size_t k = 0; k < kN; ++k) {
@@ -59,9 +65,10 @@ struct Samples {
   }
 };
 
-template <int Dof, int PointDim>
-const Samples<Dof, PointDim>& samples() {
-  static const Samples<Dof, PointDim> s;
+template <int Dof, int PointDim, int RotOffset = Dof - kDefaultRotDim<Dof, PointDim>,
+          int RotDim = kDefaultRotDim<Dof, PointDim>>
+const Samples<Dof, PointDim, RotOffset, RotDim>& samples() {
+  static const Samples<Dof, PointDim, RotOffset, RotDim> s;
   return s;
 }
 

@@ -14,7 +14,8 @@ store there: U1 (a unit complex number, where liekit's SO2 stores the 2x2 matrix
 unit quaternion, log range [0, 2 pi], where liekit's SO3 stores the 3x3 matrix); the goal is
 on SO2 and SO3.  Exits 1 when the goal is missed: an operation of SO2, SO3, SE2 or SE3 above
 GOAL_MAX times its fastest peer, or their geometric mean above GOAL_GMEAN; an operation of the
-newer groups (SE23: manif's SE_2(3)) above GOAL_MAX_NEW times its fastest peer (issue 21: at or
+newer groups (SE23 and SGal3 against manif's SE_2(3) and SGal(3), RxSO3 and Sim3 against
+Sophus's) above GOAL_MAX_NEW times its fastest peer (issue 21: at or
 below the faster peer).
 """
 
@@ -25,7 +26,7 @@ import sys
 import bench_json
 
 GROUPS = ["SO2", "SO3", "SE2", "SE3"]
-NEW_GROUPS = ["SE23"]  # with their own goal, outside the geometric mean
+NEW_GROUPS = ["SE23", "SGal3", "RxSO3", "Sim3"]  # with their own goal, outside the geometric mean
 REFERENCE = {"SO2": "U1", "SO3": "S3"}  # liekit's group with the peers' storage
 PEERS = ["Sophus", "manif", "smooth"]
 OPS = ["exp", "log", "compose", "inverse", "act", "Ad", "dr_exp", "dr_expinv", "compose_jac",

@@ -17,7 +17,7 @@ import sys
 
 import bench_json
 
-GROUPS = ["U1", "SO2", "S3", "SO3", "SE2", "SE3", "SE23"]
+GROUPS = ["U1", "SO2", "S3", "SO3", "SE2", "SE3", "SE23", "RxSO3", "Sim3", "SGal3"]
 # Row order (bench_core's); operations not listed here follow in the order of the run.
 OPS = ["exp", "log", "compose", "inverse", "act", "Ad", "dr_exp", "dr_expinv", "compose_jac",
        "act_jac", "rplus", "rplus_jac", "rminus", "rminus_jac"]

@@ -48,6 +48,12 @@ struct Liekit {
   }
 };
 
+// SGal3's act is on events (x, s) here and on points in manif: not compared.
+struct LiekitSGal3 : Liekit<liekit::SGal3d, ShapeSGal3> {
+  static void act() = delete;
+  static void act_jac() = delete;
+};
+
 }  // namespace
 
 void register_liekit() {
@@ -58,6 +64,9 @@ void register_liekit() {
   register_adapter<Liekit<liekit::SE2d, ShapeSE2>>("SE2");
   register_adapter<Liekit<liekit::SE3d, ShapeSE3>>("SE3");
   register_adapter<Liekit<liekit::SE23d, ShapeSE23>>("SE23");
+  register_adapter<Liekit<liekit::RxSO3d, ShapeRxSO3>>("RxSO3");
+  register_adapter<Liekit<liekit::Sim3d, ShapeSim3>>("Sim3");
+  register_adapter<LiekitSGal3>("SGal3");
 }
 
 }  // namespace liekit_bench

@@ -62,6 +62,12 @@ struct Manif {
   }
 };
 
+// SGal3's act is on points here and on events (x, s) in liekit: not compared.
+struct ManifSGal3 : Manif<manif::SGal3d, ShapeSGal3> {
+  static void act() = delete;
+  static void act_jac() = delete;
+};
+
 }  // namespace
 
 void register_manif() {
@@ -70,6 +76,7 @@ void register_manif() {
   register_adapter<Manif<manif::SE2d, ShapeSE2>>("SE2");
   register_adapter<Manif<manif::SE3d, ShapeSE3>>("SE3");
   register_adapter<Manif<manif::SE_2_3d, ShapeSE23>>("SE23");
+  register_adapter<ManifSGal3>("SGal3");
 }
 
 }  // namespace liekit_bench

@@ -20,16 +20,21 @@
 
 namespace liekit_bench {
 
-// The tangent and point sizes of the compared groups, by name.
-template <int Dof_, int PointDim_>
+// The tangent and point sizes of the compared groups, by name, and where the rotation sits in
+// the tangent (bench_inputs.hpp's Samples).
+template <int Dof_, int PointDim_, int RotOffset_ = Dof_ - kDefaultRotDim<Dof_, PointDim_>,
+          int RotDim_ = kDefaultRotDim<Dof_, PointDim_>>
 struct Shape {
-  static constexpr int Dof = Dof_, PointDim = PointDim_;
+  static constexpr int Dof = Dof_, PointDim = PointDim_, RotOffset = RotOffset_, RotDim = RotDim_;
 };
 using ShapeSO2 = Shape<1, 2>;
 using ShapeSO3 = Shape<3, 3>;
 using ShapeSE2 = Shape<3, 2>;
 using ShapeSE3 = Shape<6, 3>;
 using ShapeSE23 = Shape<9, 3>;
+using ShapeSim3 = Shape<7, 3, 3, 3>;
+using ShapeRxSO3 = Shape<4, 3, 0, 3>;
+using ShapeSGal3 = Shape<10, 3, 6, 3>;  // points of R^3: the peers' act (liekit's is on events)
 
 // One library's inputs for one group, converted once from the shared samples.
 template <class A>
@@ -42,7 +47,8 @@ struct AdapterInputs {
   std::vector<Point> p;
 
   AdapterInputs() {
-    const auto& s = samples<A::Shape::Dof, A::Shape::PointDim>();
+    using Sh = typename A::Shape;
+    const auto& s = samples<Sh::Dof, Sh::PointDim, Sh::RotOffset, Sh::RotDim>();
     for (std::size_t k = 0; k < kN; ++k) {
       x.push_back(A::exp(A::tangent(s.xa[k])));
       y.push_back(A::exp(A::tangent(s.ya[k])));

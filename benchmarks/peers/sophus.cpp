@@ -1,8 +1,9 @@
 // bench_peers: Sophus's side (SO3 a unit quaternion, SO2 a unit complex).  Sophus has no
 // Jacobians of compose, act, plus or minus; its right Jacobians of exp are its left ones at -a
-// (dr_exp(a) = dl_exp(-a)), on SO3 and SE3 only.
+// (dr_exp(a) = dl_exp(-a)), on SO3 and SE3 only (none on RxSO3 and Sim3).
 #include <sophus/se2.hpp>
 #include <sophus/se3.hpp>
+#include <sophus/sim3.hpp>
 
 #include "peers.hpp"
 
@@ -46,6 +47,8 @@ void register_sophus() {
   register_adapter<SophusWithJacobians<Sophus::SO3d, ShapeSO3>>("SO3");
   register_adapter<SophusCommon<Sophus::SE2d, ShapeSE2>>("SE2");
   register_adapter<SophusWithJacobians<Sophus::SE3d, ShapeSE3>>("SE3");
+  register_adapter<SophusCommon<Sophus::RxSO3d, ShapeRxSO3>>("RxSO3");
+  register_adapter<SophusCommon<Sophus::Sim3d, ShapeSim3>>("Sim3");
 }
 
 }  // namespace liekit_bench
