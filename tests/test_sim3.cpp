@@ -7,6 +7,7 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <array>
 #include <cmath>
 #include <random>
@@ -510,6 +511,97 @@ TEST(Sim3, MapOverRawMemory) {
   Eigen::Map<RxSO3d> mr(r.data());
   mr = RxSO3d::exp(RxSO3d::Tangent(0.1, 0.2, 0.3, 0.4));
   EXPECT_EQ(r[4], 0.4);
+}
+
+// ---- Umeyama alignment: Sim3::align ---------------------------------------------------------
+// The reference: Horn's closed form with unit quaternions (Horn, "Closed-form solution of
+// absolute orientation using unit quaternions", JOSA A 4(4), 1987): the rotation is the
+// eigenvector of the largest eigenvalue of a symmetric 4 x 4 matrix built from the cross
+// covariance, a method independent of the SVD; given the rotation, the least-squares scale is
+// sum y'^T R x' / sum |x'|^2 and t = mean(y) - s R mean(x).
+liekit::Sim3d horn_alignment(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
+  const Eigen::Vector3d mx = from.rowwise().mean(), my = to.rowwise().mean();
+  const Eigen::Matrix3Xd x = from.colwise() - mx, y = to.colwise() - my;
+  const Eigen::Matrix3d M = x * y.transpose();  // M(a, b) = sum x_a y_b
+  const double sxx = M(0, 0), sxy = M(0, 1), sxz = M(0, 2), syx = M(1, 0), syy = M(1, 1),
+               syz = M(1, 2), szx = M(2, 0), szy = M(2, 1), szz = M(2, 2);
+  Eigen::Matrix4d N;
+  N << sxx + syy + szz, syz - szy, szx - sxz, sxy - syx,  //
+      syz - szy, sxx - syy - szz, sxy + syx, szx + sxz,   //
+      szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy,  //
+      sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(N);
+  const Eigen::Vector4d e = eig.eigenvectors().col(3);  // (w, x, y, z), largest eigenvalue
+  const Eigen::Quaterniond q(e(0), e(1), e(2), e(3));
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  const double s = (y.array() * (R * x).array()).sum() / x.squaredNorm();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = s * R;
+  T.topRightCorner<3, 1>() = my - s * R * mx;
+  return liekit::Sim3d::from_matrix(T);
+}
+
+// Random points, their image under a known similarity, and optional noise.
+struct PointPairs {
+  Eigen::Matrix3Xd from, to;
+};
+PointPairs point_pairs(const Sim3d& x, int n, double noise, std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  PointPairs p{Eigen::Matrix3Xd(3, n), Eigen::Matrix3Xd(3, n)};
+  for (int i = 0; i < n; ++i) {
+    p.from.col(i) = Eigen::Vector3d(g(rng), g(rng), g(rng)) * 2.0;
+    p.to.col(i) =
+        x.act(Eigen::Vector3d(p.from.col(i))) + noise * Eigen::Vector3d(g(rng), g(rng), g(rng));
+  }
+  return p;
+}
+
+// Without noise the similarity itself comes back (to rounding: 1e-12 on entries of order 10);
+// with noise the least-squares optimum, which Horn's quaternion method (another algorithm)
+// finds too: the two agree to rounding amplified by the conditioning, 1e-9 here (noise 0.1 on a
+// spread of 2, 20 points).  Scales from 0.05 to 20.
+TEST(Sim3, AlignIsTheLeastSquaresSimilarity) {
+  std::mt19937 rng(31);
+  for (const double scale : {0.05, 0.7, 1.0, 3.0, 20.0}) {
+    const Sim3d truth = Sim3d::from_pose_scale(SE3d::Random(rng), scale);
+    const PointPairs exact = point_pairs(truth, 20, 0.0, rng);
+    EXPECT_TRUE(Sim3d::align(exact.from, exact.to).isApprox(truth, 1e-12)) << scale;
+    const PointPairs noisy = point_pairs(truth, 20, 0.1, rng);
+    const Sim3d fit = Sim3d::align(noisy.from, noisy.to);
+    const Sim3d horn = horn_alignment(noisy.from, noisy.to);
+    EXPECT_LT(max_abs(fit.matrix() - horn.matrix()), 1e-9) << scale;
+  }
+}
+
+// Mirrored targets: the best orthogonal matrix is a reflection; the answer must still be a
+// rotation, the best one, which Horn's method (over unit quaternions, rotations only) gives.
+TEST(Sim3, AlignOfMirroredPointsIsARotation) {
+  std::mt19937 rng(32);
+  const PointPairs p = point_pairs(Sim3d(), 12, 0.0, rng);
+  Eigen::Matrix3Xd mirrored = p.from;
+  mirrored.row(2) *= -1.0;
+  const Sim3d fit = Sim3d::align(p.from, mirrored);
+  EXPECT_NEAR(fit.rotation_matrix().determinant(), 1.0, 1e-14);
+  EXPECT_LT(max_abs(fit.matrix() - horn_alignment(p.from, mirrored).matrix()), 1e-9);
+}
+
+TEST(Sim3, AlignRejectsBadInput) {
+  std::mt19937 rng(33);
+  const PointPairs p = point_pairs(Sim3d(), 5, 0.0, rng);
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { Sim3d::align(p.from, p.to.leftCols(4)); },
+                                                  {"Sim3::align", "differ in size"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>(
+      [&] { Sim3d::align(p.from.leftCols(2), p.to.leftCols(2)); }, {"at least 3 pairs"}));
+  Eigen::Matrix3Xd bad = p.to;
+  bad(1, 3) = std::nan("");
+  EXPECT_TRUE(
+      ThrowsNaming<std::invalid_argument>([&] { Sim3d::align(p.from, bad); }, {"not finite"}));
+  Eigen::Matrix3Xd line(3, 5), point = Eigen::Matrix3Xd::Ones(3, 5);
+  for (int i = 0; i < 5; ++i) line.col(i) = Eigen::Vector3d(1.0, 2.0, -1.0) * i;
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { Sim3d::align(line, p.to); },
+                                                  {"collinear or coincide"}));
+  EXPECT_TRUE(ThrowsNaming<std::invalid_argument>([&] { Sim3d::align(p.from, point); },
+                                                  {"collinear or coincide"}));
 }
 
 }  // namespace test_sim3

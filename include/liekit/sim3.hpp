@@ -27,8 +27,11 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <limits>
 #include <numbers>
 #include <string_view>
+#include <type_traits>
 
 #include "detail/checks.hpp"
 #include "detail/rotation.hpp"
@@ -333,6 +336,33 @@ class Sim3Interface : public LieGroupBase<Derived> {
   static Group project(const Matrix4& M) {
     return from_parts(RxSO3<Scalar>::project(M.template topLeftCorner<3, 3>()),
                       M.template topRightCorner<3, 1>());
+  }
+
+  // The similarity x with to_i ~ x.act(from_i) in least squares, sum |to_i - (s R from_i + t)|^2
+  // over the paired columns (Umeyama, "Least-squares estimation of transformation parameters
+  // between two point patterns", IEEE TPAMI 13(4), 1991: the SVD of the cross-covariance, its
+  // sign fixed so that R is a rotation; computed by Eigen::umeyama).  Throws
+  // std::invalid_argument for fewer than 3 pairs, unequal counts, non-finite points, and when the
+  // answer is not unique: `from` on a line or `to` on a line or a point (rank of the
+  // cross-covariance below 2, relative to 10 sqrt(eps) of its largest singular value).
+  static Group align(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& from,
+                     const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& to) requires
+      std::is_floating_point_v<Scalar> {
+    detail::require(from.cols() == to.cols(), "Sim3::align", "the point sets differ in size (",
+                    from.cols(), " and ", to.cols(), ")");
+    detail::require(from.cols() >= 3, "Sim3::align", "need at least 3 pairs of points, got ",
+                    from.cols());
+    detail::require(from.allFinite() && to.allFinite(), "Sim3::align", "a point is not finite");
+    const auto centered = [](const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& p) {
+      return Eigen::Matrix<Scalar, 3, Eigen::Dynamic>(p.colwise() - p.rowwise().mean());
+    };
+    const Matrix3 cross = centered(to) * centered(from).transpose();
+    const Vector3 d = Eigen::JacobiSVD<Matrix3>(cross).singularValues();
+    using std::sqrt;
+    const Scalar floor = Scalar(10) * sqrt(std::numeric_limits<Scalar>::epsilon()) * d(0);
+    detail::require(d(1) > floor, "Sim3::align",
+                    "the points are collinear or coincide: the similarity is not unique");
+    return from_matrix(Eigen::umeyama(from, to, true));
   }
 };
 
