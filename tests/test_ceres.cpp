@@ -43,13 +43,15 @@ class Manifolds : public ::testing::Test {};
 TYPED_TEST_SUITE(Manifolds, DoubleGroups, liekit_test::GroupNames);
 
 // The groups whose Plus returns the qw >= 0 representative of the quaternion that ends their
-// coefficients: SE3 and SE_K(3).
+// coefficients: SE3, SE_K(3) and SGal3.
 template <class K>
 struct QuaternionTail : std::false_type {};
 template <class S>
 struct QuaternionTail<liekit::SE3Kernel<S>> : std::true_type {};
 template <class S, int K>
 struct QuaternionTail<liekit::SEK3Kernel<S, K>> : std::true_type {};
+template <class S>
+struct QuaternionTail<liekit::SGal3Kernel<S>> : std::true_type {};
 
 // f(qw) for each such quaternion in x (of x itself or of its Bundle parts).
 template <class G, class F>
@@ -106,8 +108,8 @@ TYPED_TEST(Manifolds, CeresInvariantsHold) {
   EXPECT_GT(checked, 20);
 }
 
-// Plus works in place (x_plus_delta == x) and returns the qw >= 0 representative of SE3 and
-// SE_K(3).
+// Plus works in place (x_plus_delta == x) and returns the qw >= 0 representative of SE3,
+// SE_K(3) and SGal3.
 TYPED_TEST(Manifolds, PlusInPlaceAndSign) {
   using G = TypeParam;
   const CeresManifold<G> manifold;

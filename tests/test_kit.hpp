@@ -52,10 +52,10 @@ struct Concat<std::tuple<A...>, std::tuple<B...>, Rest...>
 
 // The one list of the tests' groups, over double: adding a group is one line here.  Every
 // typed suite takes its groups from these lists.
-using DoubleGroupsTuple =
-    std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d, liekit::SO2d, liekit::U1d,
-               liekit::R3d, liekit::SE23d, liekit::Bundle<liekit::SE3d, liekit::R3d>,
-               liekit::Bundle<liekit::S3d, liekit::SO2d, liekit::R2d>>;
+using DoubleGroupsTuple = std::tuple<liekit::SO3d, liekit::S3d, liekit::SE3d, liekit::SE2d,
+                                     liekit::SO2d, liekit::U1d, liekit::R3d, liekit::SE23d,
+                                     liekit::SGal3d, liekit::Bundle<liekit::SE3d, liekit::R3d>,
+                                     liekit::Bundle<liekit::S3d, liekit::SO2d, liekit::R2d>>;
 
 // The same groups over another scalar.
 template <class Tuple, class T>
