@@ -52,7 +52,8 @@ set(LIEKIT_PEERS_DIR "${PROJECT_SOURCE_DIR}/../shared/peers"
 if(EXISTS "${LIEKIT_PEERS_DIR}/Sophus/sophus/so3.hpp"
    AND EXISTS "${LIEKIT_PEERS_DIR}/manif/include/manif/manif.h"
    AND EXISTS "${LIEKIT_PEERS_DIR}/smooth/include/smooth/so3.hpp")
-  add_executable(bench_peers peers/main.cpp peers/liekit.cpp peers/sophus.cpp peers/manif.cpp
+  add_executable(bench_peers peers/main.cpp peers/liekit.cpp peers/liekit_new.cpp peers/sophus.cpp peers/sophus_new.cpp
+                             peers/manif.cpp peers/manif_new.cpp
                              peers/smooth.cpp)
   target_link_libraries(bench_peers PRIVATE liekit::liekit benchmark::benchmark)
   liekit_target_defaults(bench_peers)

@@ -117,8 +117,11 @@ void register_adapter(const std::string& group) {
 }
 
 void register_liekit();
+void register_liekit_new();
 void register_sophus();
+void register_sophus_new();
 void register_manif();
+void register_manif_new();
 void register_smooth();
 
 }  // namespace liekit_bench
