@@ -59,9 +59,9 @@ if(EXISTS "${LIEKIT_PEERS_DIR}/Sophus/sophus/so3.hpp"
   liekit_target_defaults(bench_peers)
   liekit_native_flags(bench_peers)
   set(_p "${LIEKIT_PEERS_DIR}")
-  set_source_files_properties(peers/sophus.cpp PROPERTIES
+  set_source_files_properties(peers/sophus.cpp peers/sophus_new.cpp PROPERTIES
     COMPILE_OPTIONS "-isystem;${_p}/Sophus" COMPILE_DEFINITIONS SOPHUS_USE_BASIC_LOGGING)
-  set_source_files_properties(peers/manif.cpp PROPERTIES
+  set_source_files_properties(peers/manif.cpp peers/manif_new.cpp PROPERTIES
     COMPILE_OPTIONS "-isystem;${_p}/manif/include;-isystem;${_p}/manif/external/tl")
   # smooth's build generates smooth/version.hpp (its namespace macros); the headers alone lack it.
   file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/peers/smooth/version.hpp"
